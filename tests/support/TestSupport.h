@@ -1,0 +1,27 @@
+// Test helpers: locations of the external data (../shared/data by default, the CMake cache variable
+// BSVR_EXTERNAL_DATA), of golden images, and a scratch folder per test.
+#pragma once
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+namespace bsvr::test {
+std::filesystem::path externalDataDir();
+std::filesystem::path sourceDir();
+std::filesystem::path binaryDir();
+// A fresh empty folder for the running test (under the build tree), removed at the next call with
+// the same test name.
+std::filesystem::path scratchDir();
+// True when golden images should be rewritten instead of compared (env BSVR_UPDATE_GOLDEN=1).
+bool updateGolden();
+}  // namespace bsvr::test
+
+// Skips the test with a clear message when an external data file is missing.
+#define BSVR_REQUIRE_EXTERNAL(relpath)                                                          \
+  do {                                                                                          \
+    const auto bsvr_ext_path_ = ::bsvr::test::externalDataDir() / (relpath);                    \
+    if (!std::filesystem::exists(bsvr_ext_path_))                                               \
+      GTEST_SKIP() << "external data not found: " << bsvr_ext_path_.string()                    \
+                   << " (set -DBSVR_EXTERNAL_DATA=<folder> to the shared data folder)";        \
+  } while (false)
