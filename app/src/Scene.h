@@ -1,0 +1,45 @@
+// app: what `bsvr render` and `bsvr view` show — the models, clouds and markers found in what the
+// user named (a .glb/.gltf/.obj/... model, a .ply cloud, or a map folder), uploaded to a renderer.
+#pragma once
+#include <glm/vec3.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "bsvr/core/Mesh.h"
+#include "bsvr/core/PointCloud.h"
+#include "bsvr/core/Result.h"
+#include "bsvr/render/Renderer.h"
+
+namespace bsvr::app {
+
+struct MarkerPose {
+  int id = 0;
+  glm::vec3 position{0.0f};
+};
+
+struct SceneContent {
+  std::vector<std::pair<std::string, core::Model>> models;  // source name, model
+  std::vector<std::pair<std::string, core::PointCloud>> clouds;
+  std::vector<MarkerPose> markers;  // from markers.json in a map folder
+  glm::vec3 lo{0.0f}, hi{0.0f};     // bounds of everything
+};
+
+// A file: .glb/.gltf (tinygltf), .ply (a cloud; a PLY with faces is read as a mesh), other mesh
+// formats through assimp. A folder: every model and cloud at its top level, plus markers.json.
+core::Result<SceneContent> loadScene(const std::filesystem::path& input);
+
+struct UploadedScene {
+  std::vector<render::ModelHandle> models;
+  std::vector<render::CloudHandle> clouds;
+  std::vector<MarkerPose> markers;
+};
+core::Result<UploadedScene> uploadScene(render::Renderer& renderer, const SceneContent& scene);
+void drawScene(render::Renderer& renderer, const UploadedScene& scene, float pointSize);
+
+// "1.5,2,3" -> vec3; "1280x720" -> width, height.
+core::Result<glm::vec3> parseVec3(const std::string& text, const std::string& option);
+core::Result<std::pair<int, int>> parseSize(const std::string& text, const std::string& option);
+
+}  // namespace bsvr::app
