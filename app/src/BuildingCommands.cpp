@@ -47,6 +47,29 @@ core::ImageU8 gridImage(const core::OccupancyGrid& grid) {
     }
   return img;
 }
+
+// Dark caps over the occupied cells, drawn just above the walls in the plan view: from straight above
+// a 0.1 m wall is a hairline in the wall's own paint, and a plan reads by its dark walls.
+core::Mesh wallCaps(const core::OccupancyGrid& grid, float z) {
+  core::Mesh caps;
+  caps.name = "wall caps";
+  core::Material m;
+  m.baseColor = glm::vec4(0.03f, 0.03f, 0.035f, 1.0f);
+  caps.materials.push_back(m);
+  const float r = static_cast<float>(grid.resolution());
+  for (int y = 0; y < grid.height(); ++y)
+    for (int x = 0; x < grid.width(); ++x) {
+      if (grid.state(x, y) != core::CellState::Occupied) continue;
+      const glm::dvec2 c = grid.cellCentre(x, y);
+      const auto base = static_cast<std::uint32_t>(caps.positions.size());
+      for (const glm::vec2 d : {glm::vec2(-0.5f, -0.5f), glm::vec2(0.5f, -0.5f), glm::vec2(0.5f, 0.5f), glm::vec2(-0.5f, 0.5f)}) {
+        caps.positions.emplace_back(static_cast<float>(c.x) + d.x * r, static_cast<float>(c.y) + d.y * r, z);
+        caps.normals.emplace_back(0.0f, 0.0f, 1.0f);
+      }
+      for (std::uint32_t i : {0u, 1u, 2u, 0u, 2u, 3u}) caps.indices.push_back(base + i);
+    }
+  return caps;
+}
 }  // namespace
 
 fs::path defaultBuilding() { return fs::path(BSVR_SOURCE_DIR) / "assets/buildings/office"; }
@@ -97,12 +120,16 @@ int runDemo(const DemoArgs& args) {
   auto uploaded = uploadScene(**renderer, *scene);
   if (!uploaded) return error(uploaded.message());
 
+  auto caps = (*renderer)->upload(wallCaps(generated->grid, static_cast<float>(generated->boundsMax.z) + 0.01f));
+  if (!caps) return error("bsvr demo: " + caps.message());
+
   struct View {
     std::string name;
     render::Camera camera;
+    bool plan = false;
   };
   std::vector<View> views;
-  views.push_back({"top", render::Camera::topDown(scene->lo, scene->hi, aspect)});
+  views.push_back({"top", render::Camera::topDown(scene->lo, scene->hi, aspect), true});
   views.push_back({"bird", render::Camera::lookAtBox(scene->lo, scene->hi, glm::vec3(0.7f, 1.0f, -1.1f), aspect, 45.0f)});
   views.push_back({"bird_south", render::Camera::lookAtBox(scene->lo, scene->hi, glm::vec3(-0.6f, -1.0f, -1.1f), aspect, 45.0f)});
   // One eye-level view per room: from near one corner towards the opposite one.
@@ -120,6 +147,7 @@ int runDemo(const DemoArgs& args) {
   for (const View& v : views) {
     (*renderer)->beginFrame(v.camera, glm::vec4(0.18f, 0.19f, 0.21f, 1.0f));
     drawScene(**renderer, *uploaded, 2.0f);
+    if (v.plan) (*renderer)->draw(*caps);
     (*renderer)->endFrame();
     const fs::path file = overviewDir / (v.name + ".png");
     if (core::Status s = io::writePng((*renderer)->readPixels(), file); !s) return error(s.message());

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Runs the benchmarks side by side with their peers and prints frames/s and the bsvr / peer ratios.
+# bench_render_points needs a display for VTK (Debian's VTK is built for X only), so it runs under
+# xvfb-run; bsvr itself renders through OSMesa and needs none.
+# Usage: bench/run.sh [build dir]   (default: build; configure it with -DBSVR_BUILD_BENCH=ON)
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+build="${1:-$here/../build}"
+exe="$build/bench/bench_render_points"
+if [[ ! -x "$exe" ]]; then
+  echo "run.sh: $exe not found; build it with: cmake --build $build --target bench_render_points" >&2
+  exit 1
+fi
+json="$(mktemp --suffix=.json)"
+trap 'rm -f "$json"' EXIT
+if [[ -z "${DISPLAY:-}" ]] && command -v xvfb-run >/dev/null; then
+  xvfb-run -a -s "-screen 0 1920x1080x24" "$exe" --benchmark_out="$json" --benchmark_out_format=json "${@:2}"
+else
+  "$exe" --benchmark_out="$json" --benchmark_out_format=json "${@:2}"
+fi
+python3 - "$json" <<'PY'
+import json, sys
+runs = [b for b in json.load(open(sys.argv[1]))["benchmarks"] if b.get("run_type") == "iteration"]
+fps = {}
+for b in runs:
+    if "fps" not in b:
+        print(f"{b['name']}: {b.get('error_message', 'no result')}")
+        continue
+    fps[b["name"]] = b["fps"]
+print("\nframes/s at 1280x720, point size 2 (wall time, each frame finished with glFinish + readback):")
+for name, v in fps.items():
+    print(f"  {name:<55} {v:8.2f} fps")
+print("\nratios bsvr / VTK:")
+for n in (1000000, 5000000):
+    label = f"{n // 1000000}M"
+    b0 = fps.get(f"BM_BsvrPoints/points:{n}/morton:0/min_time:3.000/real_time")
+    b1 = fps.get(f"BM_BsvrPoints/points:{n}/morton:1/min_time:3.000/real_time")
+    v0 = fps.get(f"BM_VtkPoints/points:{n}/nomsaa:0/min_time:3.000/real_time")
+    v1 = fps.get(f"BM_VtkPoints/points:{n}/nomsaa:1/min_time:3.000/real_time")
+    for bname, b in (("bsvr unsorted", b0), ("bsvr morton", b1)):
+        for vname, v in (("VTK default (4x MSAA)", v0), ("VTK no MSAA", v1)):
+            if b and v:
+                print(f"  {label} {bname:<14} / {vname:<22} {b / v:6.2f}x")
+    if b0 and b1:
+        print(f"  {label} morton / unsorted (bsvr)              {b1 / b0:6.2f}x")
+PY

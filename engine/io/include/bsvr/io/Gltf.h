@@ -1,0 +1,24 @@
+// engine/io: glTF 2.0 models (.gltf JSON with external or embedded buffers/images, and binary .glb).
+// Reading keeps the static geometry (triangles; strips and fans are converted, points and lines are
+// skipped with a warning), pbrMetallicRoughness materials with the base colour texture, the node
+// tree (TRS or matrix), node names and extras. Skins, morph targets and animations are ignored.
+// All primitives of one glTF mesh become Submeshes of one core::Mesh (primitives sharing vertex
+// accessors share vertices). Meshes always come back with normals (smooth ones computed where the file
+// has none), Node::extrasJson as compact JSON with sorted keys, and Texture::name from the image's or
+// texture's name ("" when neither has one).
+#pragma once
+#include <filesystem>
+
+#include "bsvr/core/Mesh.h"
+#include "bsvr/core/Result.h"
+
+namespace bsvr::io {
+
+core::Result<core::Model> readGltf(const std::filesystem::path& path);
+
+// .glb: one binary file with embedded PNG textures. .gltf: JSON plus "<stem>.bin" and one PNG per
+// texture beside it (named after Texture::name, else "<stem>_tex<N>.png"). Each file is written to a
+// temporary and renamed, so a failure leaves no partial output.
+core::Status writeGltf(const core::Model& model, const std::filesystem::path& path);
+
+}  // namespace bsvr::io

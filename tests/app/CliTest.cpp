@@ -1,0 +1,120 @@
+// The bsvr command line as a user meets it: exit codes, one clear message on bad input, outputs.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "TestSupport.h"
+#include "bsvr/io/Gltf.h"
+#include "bsvr/io/Image.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+struct CmdResult {
+  int code = -1;
+  std::string output;  // stdout + stderr
+};
+
+CmdResult run(const std::string& args, const std::string& env = "") {
+  const std::string cmd = env + " \"" BSVR_EXE "\" " + args + " 2>&1";
+  CmdResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path office() { return bsvr::test::sourceDir() / "assets/buildings/office"; }
+}  // namespace
+
+TEST(Cli, VersionAndHelp) {
+  const CmdResult v = run("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_NE(v.output.find("bsvr 0."), std::string::npos) << v.output;
+  for (const char* sub : {"building generate", "building models", "render", "view", "demo"}) {
+    const CmdResult h = run(std::string(sub) + " --help");
+    EXPECT_EQ(h.code, 0) << sub;
+    EXPECT_NE(h.output.find("Usage"), std::string::npos) << sub << ": " << h.output;
+  }
+}
+
+TEST(Cli, GenerateThenRenderWithExplicitCamera) {
+  const fs::path dir = bsvr::test::scratchDir();
+  const CmdResult g = run("building generate \"" + office().string() + "\" --out \"" + (dir / "truth").string() + "\"");
+  ASSERT_EQ(g.code, 0) << g.output;
+  for (const char* f : {"truth.glb", "grid.pgm", "grid.yaml", "markers.json", "building.json"})
+    EXPECT_TRUE(fs::exists(dir / "truth" / f)) << f;
+
+  const fs::path png = dir / "view.png";
+  const CmdResult r = run("render \"" + (dir / "truth" / "truth.glb").string() + "\" --eye 2,2,1.6 --target 6,5,1.2 --size 200x150 --out \"" +
+                    png.string() + "\"");
+  ASSERT_EQ(r.code, 0) << r.output;
+  auto img = bsvr::io::readImage(png);
+  ASSERT_TRUE(img) << img.message();
+  EXPECT_EQ(img->width, 200);
+  EXPECT_EQ(img->height, 150);
+
+  // A map folder: models plus markers.json.
+  const CmdResult folder = run("render \"" + (dir / "truth").string() + "\" --top --size 160x120 --out \"" + (dir / "top.png").string() + "\"");
+  EXPECT_EQ(folder.code, 0) << folder.output;
+  EXPECT_TRUE(fs::exists(dir / "top.png"));
+}
+
+TEST(Cli, BadInputGivesOneClearErrorAndNoOutput) {
+  const fs::path dir = bsvr::test::scratchDir();
+  const CmdResult missing = run("render \"" + (dir / "nope.glb").string() + "\" --out \"" + (dir / "x.png").string() + "\"");
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.output.find("nope.glb"), std::string::npos) << missing.output;
+  EXPECT_FALSE(fs::exists(dir / "x.png"));
+
+  // A truncated GLB.
+  const fs::path bad = dir / "broken.glb";
+  { std::FILE* f = std::fopen(bad.c_str(), "wb"); std::fputs("glTF\x02", f); std::fclose(f); }
+  const CmdResult broken = run("render \"" + bad.string() + "\" --out \"" + (dir / "y.png").string() + "\"");
+  EXPECT_EQ(broken.code, 1);
+  EXPECT_NE(broken.output.find("broken.glb"), std::string::npos) << broken.output;
+  EXPECT_FALSE(fs::exists(dir / "y.png"));
+
+  const CmdResult size = run("render \"" + office().string() + "\" --size 12by3 --out \"" + (dir / "z.png").string() + "\"");
+  EXPECT_EQ(size.code, 1);
+  EXPECT_NE(size.output.find("--size"), std::string::npos) << size.output;
+
+  const CmdResult eye = run("render x.glb --eye 1,2 --out z.png");
+  EXPECT_NE(eye.code, 0);
+
+  // A broken building description names the file and the JSON position.
+  const fs::path desc = dir / "building.json";
+  { std::FILE* f = std::fopen(desc.c_str(), "w"); std::fputs("{\"version\": 1, \"walls\": [", f); std::fclose(f); }
+  const CmdResult gen = run("building generate \"" + desc.string() + "\" --out \"" + (dir / "out").string() + "\"");
+  EXPECT_EQ(gen.code, 1);
+  EXPECT_NE(gen.output.find("building.json"), std::string::npos) << gen.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(Cli, ViewWithoutDisplaySaysSoAndSuggestsRender) {
+  const CmdResult v = run("view \"" + (bsvr::test::sourceDir() / "assets/models/chair.glb").string() + "\"", "env -u DISPLAY -u WAYLAND_DISPLAY");
+  EXPECT_EQ(v.code, 2) << v.output;
+  EXPECT_NE(v.output.find("bsvr render"), std::string::npos) << v.output;
+}
+
+TEST(Cli, DemoWritesGroundTruthAndOverviews) {
+  const fs::path dir = bsvr::test::scratchDir();
+  const CmdResult d = run("demo --out \"" + dir.string() + "\" --size 320x240");
+  ASSERT_EQ(d.code, 0) << d.output;
+  for (const char* f : {"building/truth.glb", "building/grid.yaml", "building/markers.json", "building/models/chair.glb",
+                        "overview/top.png", "overview/bird.png", "overview/grid.png"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  int rooms = 0;
+  for (const auto& e : fs::directory_iterator(dir / "overview"))
+    if (e.path().filename().string().rfind("room_", 0) == 0) ++rooms;
+  EXPECT_GE(rooms, 4);
+  auto model = bsvr::io::readGltf(dir / "building/truth.glb");
+  ASSERT_TRUE(model) << model.message();
+  EXPECT_GT(model->triangleCount(), 100u);
+}

@@ -1,0 +1,3 @@
+bsvr_test(NAME render_tests
+  SOURCES RendererTest.cpp CameraTest.cpp ContextTest.cpp SceneTest.cpp
+  LIBS bsvr_render bsvr_io)
