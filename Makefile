@@ -19,8 +19,10 @@ build: configure
 demo: build
 	$(BUILD_DIR)/app/bsvr demo --out out/demo
 
+# Under Xvfb when available, so that the window tests (GLFW) run too; OSMesa needs no display.
+XVFB := $(shell command -v xvfb-run 2>/dev/null)
 test: build
-	ctest --preset $(PRESET) -j $(JOBS)
+	$(if $(XVFB),xvfb-run -a -s "-screen 0 1280x1024x24") ctest --preset $(PRESET) -j $(JOBS)
 
 bench: build
 	bench/run.sh $(BUILD_DIR)

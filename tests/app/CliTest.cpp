@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -101,6 +102,12 @@ TEST(Cli, ViewWithoutDisplaySaysSoAndSuggestsRender) {
   const CmdResult v = run("view \"" + (bsvr::test::sourceDir() / "assets/models/chair.glb").string() + "\"", "env -u DISPLAY -u WAYLAND_DISPLAY");
   EXPECT_EQ(v.code, 2) << v.output;
   EXPECT_NE(v.output.find("bsvr render"), std::string::npos) << v.output;
+}
+
+TEST(Cli, ViewOpensAWindowWhenADisplayExists) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no DISPLAY (make test runs the suite under xvfb-run)";
+  const CmdResult v = run("view \"" + (bsvr::test::sourceDir() / "assets/models/chair.glb").string() + "\" --seconds 0.5");
+  EXPECT_EQ(v.code, 0) << v.output;
 }
 
 TEST(Cli, DemoWritesGroundTruthAndOverviews) {
