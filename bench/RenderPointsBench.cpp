@@ -112,6 +112,8 @@ void BM_BsvrPoints(benchmark::State& state) {
 void BM_VtkPoints(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   const bool noMultisampling = state.range(1) != 0;
+  // Like for like: VTK can get the same Morton-ordered cloud that bsvr sorts itself on upload.
+  const bool morton = state.range(2) != 0;
   if (!std::getenv("DISPLAY")) return state.SkipWithError("VTK (Debian, X only) needs a display: use bench/run.sh");
   const auto& src = cloudOf(n);
 
@@ -126,9 +128,12 @@ void BM_VtkPoints(benchmark::State& state) {
   offsets->SetValue(0, 0);
   offsets->SetValue(1, static_cast<vtkIdType>(n));
   connectivity->SetNumberOfTuples(static_cast<vtkIdType>(n));
+  std::vector<std::uint32_t> order;
+  if (morton) order = bsvr::core::mortonOrder(src.positions);
   for (std::size_t i = 0; i < n; ++i) {
-    xyz->SetTypedTuple(static_cast<vtkIdType>(i), &src.positions[i].x);
-    rgb->SetTypedTuple(static_cast<vtkIdType>(i), &src.colors[i].x);
+    const std::size_t s = morton ? order[i] : i;
+    xyz->SetTypedTuple(static_cast<vtkIdType>(i), &src.positions[s].x);
+    rgb->SetTypedTuple(static_cast<vtkIdType>(i), &src.colors[s].x);
     connectivity->SetValue(static_cast<vtkIdType>(i), static_cast<vtkIdType>(i));
   }
   vtkNew<vtkPoints> points;
@@ -195,8 +200,9 @@ BENCHMARK(BM_BsvrPoints)
     ->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
 #ifdef BSVR_BENCH_WITH_VTK
 BENCHMARK(BM_VtkPoints)
-    ->ArgNames({"points", "nomsaa"})
-    ->Args({1000000, 0})->Args({1000000, 1})->Args({5000000, 0})->Args({5000000, 1})
+    ->ArgNames({"points", "nomsaa", "morton"})
+    ->Args({1000000, 0, 0})->Args({1000000, 1, 0})->Args({1000000, 1, 1})
+    ->Args({5000000, 0, 0})->Args({5000000, 1, 0})->Args({5000000, 1, 1})
     ->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
 #endif
 

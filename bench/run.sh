@@ -30,17 +30,20 @@ for b in runs:
 print("\nframes/s at 1280x720, point size 2 (wall time, each frame finished with glFinish + readback):")
 for name, v in fps.items():
     print(f"  {name:<55} {v:8.2f} fps")
-print("\nratios bsvr / VTK:")
+print("\nratios bsvr / VTK (same cloud, same order where both are Morton-sorted):")
 for n in (1000000, 5000000):
     label = f"{n // 1000000}M"
-    b0 = fps.get(f"BM_BsvrPoints/points:{n}/morton:0/min_time:3.000/real_time")
-    b1 = fps.get(f"BM_BsvrPoints/points:{n}/morton:1/min_time:3.000/real_time")
-    v0 = fps.get(f"BM_VtkPoints/points:{n}/nomsaa:0/min_time:3.000/real_time")
-    v1 = fps.get(f"BM_VtkPoints/points:{n}/nomsaa:1/min_time:3.000/real_time")
-    for bname, b in (("bsvr unsorted", b0), ("bsvr morton", b1)):
-        for vname, v in (("VTK default (4x MSAA)", v0), ("VTK no MSAA", v1)):
-            if b and v:
-                print(f"  {label} {bname:<14} / {vname:<22} {b / v:6.2f}x")
-    if b0 and b1:
-        print(f"  {label} morton / unsorted (bsvr)              {b1 / b0:6.2f}x")
+    get = lambda key: fps.get(key + "/min_time:3.000/real_time")
+    b0 = get(f"BM_BsvrPoints/points:{n}/morton:0")
+    b1 = get(f"BM_BsvrPoints/points:{n}/morton:1")
+    v00 = get(f"BM_VtkPoints/points:{n}/nomsaa:0/morton:0")
+    v10 = get(f"BM_VtkPoints/points:{n}/nomsaa:1/morton:0")
+    v11 = get(f"BM_VtkPoints/points:{n}/nomsaa:1/morton:1")
+    pairs = [("bsvr unsorted / VTK unsorted, default 4x MSAA", b0, v00),
+             ("bsvr unsorted / VTK unsorted, no MSAA", b0, v10),
+             ("bsvr morton   / VTK morton, no MSAA (like for like)", b1, v11),
+             ("bsvr morton   / bsvr unsorted", b1, b0)]
+    for name, a, b in pairs:
+        if a and b:
+            print(f"  {label} {name:<52} {a / b:6.2f}x")
 PY

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <glm/geometric.hpp>
+
 #include <cmath>
 #include <limits>
 
@@ -139,4 +141,26 @@ TEST(Progress, CountsAndCancels) {
   EXPECT_TRUE(p.cancelled());
   p.end();
   EXPECT_EQ(p.done(), 10u);
+}
+
+TEST(PointCloud, MortonOrderIsAPermutationThatKeepsNeighboursClose) {
+  // A 16^3 lattice shuffled: Morton order must visit every point once and step mostly to neighbours.
+  std::vector<glm::vec3> pts;
+  for (int z = 0; z < 16; ++z)
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x) pts.emplace_back(x, y, z);
+  std::vector<glm::vec3> shuffled;
+  for (std::size_t i = 0; i < pts.size(); ++i) shuffled.push_back(pts[(i * 2654435761u) % pts.size()]);
+  const auto order = mortonOrder(shuffled);
+  ASSERT_EQ(order.size(), shuffled.size());
+  std::vector<char> seen(order.size(), 0);
+  for (auto i : order) {
+    ASSERT_LT(i, order.size());
+    EXPECT_FALSE(seen[i]);
+    seen[i] = 1;
+  }
+  double stepSum = 0;
+  for (std::size_t i = 1; i < order.size(); ++i) stepSum += glm::length(shuffled[order[i]] - shuffled[order[i - 1]]);
+  EXPECT_LT(stepSum / (order.size() - 1), 1.5);  // a Z-curve's mean step on a lattice is ~1.2 cells
+  EXPECT_TRUE(mortonOrder({}).empty());
 }

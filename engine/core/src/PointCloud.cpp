@@ -2,7 +2,9 @@
 
 #include <glm/common.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace bsvr::core {
 
@@ -33,6 +35,42 @@ bool PointCloud::bounds(glm::vec3& lo, glm::vec3& hi) const {
     hi = glm::max(hi, p);
   }
   return true;
+}
+
+namespace {
+// Spreads the low 21 bits of v so that two zero bits separate each (for 63-bit Morton codes).
+std::uint64_t spreadBits(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+}  // namespace
+
+std::vector<std::uint32_t> mortonOrder(const std::vector<glm::vec3>& positions) {
+  BSVR_ASSERT(positions.size() <= 0xffffffffULL, "mortonOrder(): more than 2^32 points");
+  std::vector<std::uint32_t> order(positions.size());
+  if (positions.empty()) return order;
+  glm::vec3 lo = positions.front(), hi = positions.front();
+  for (const glm::vec3& p : positions) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  const glm::vec3 extent = glm::max(hi - lo, glm::vec3(1e-9f));
+  const double scale = 2097151.0 / std::max({extent.x, extent.y, extent.z});  // one cube: cells stay cubic
+  const auto cell = [&](float v) { return static_cast<std::uint64_t>(std::clamp(v * scale, 0.0, 2097151.0)); };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(positions.size());
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    const glm::vec3 q = positions[i] - lo;
+    keys[i] = {spreadBits(cell(q.x)) | spreadBits(cell(q.y)) << 1 | spreadBits(cell(q.z)) << 2,
+               static_cast<std::uint32_t>(i)};
+  }
+  std::sort(keys.begin(), keys.end());
+  for (std::size_t i = 0; i < keys.size(); ++i) order[i] = keys[i].second;
+  return order;
 }
 
 }  // namespace bsvr::core

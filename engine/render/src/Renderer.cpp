@@ -66,17 +66,6 @@ struct GpuLines {
   std::size_t vertices = 0;
 };
 
-// Spreads the low 21 bits of v so that two zero bits separate each (for 63-bit Morton codes).
-std::uint64_t spreadBits(std::uint64_t v) {
-  v &= 0x1fffff;
-  v = (v | v << 32) & 0x1f00000000ffffULL;
-  v = (v | v << 16) & 0x1f0000ff0000ffULL;
-  v = (v | v << 8) & 0x100f00f00f00f00fULL;
-  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-  v = (v | v << 2) & 0x1249249249249249ULL;
-  return v;
-}
-
 }  // namespace
 
 struct Renderer::Impl {
@@ -439,21 +428,7 @@ core::Result<CloudHandle> Renderer::upload(const core::PointCloud& cloud, const 
   g.zRange = {lo.z, hi.z};
 
   std::vector<std::uint32_t> order;
-  if (options.mortonSort && cloud.size() > 1) {
-    const glm::vec3 extent = glm::max(hi - lo, glm::vec3(1e-9f));
-    const float maxExtent = std::max({extent.x, extent.y, extent.z});
-    const double scale = 2097151.0 / maxExtent;  // one cube so cells stay cubic
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(cloud.size());
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      const glm::vec3 q = cloud.positions[i] - lo;
-      const auto cell = [&](float v) { return static_cast<std::uint64_t>(std::clamp(v * scale, 0.0, 2097151.0)); };
-      keys[i] = {spreadBits(cell(q.x)) | spreadBits(cell(q.y)) << 1 | spreadBits(cell(q.z)) << 2,
-                 static_cast<std::uint32_t>(i)};
-    }
-    std::sort(keys.begin(), keys.end());
-    order.resize(keys.size());
-    for (std::size_t i = 0; i < keys.size(); ++i) order[i] = keys[i].second;
-  }
+  if (options.mortonSort && cloud.size() > 1) order = core::mortonOrder(cloud.positions);
   const auto src = [&](std::size_t i) { return order.empty() ? i : order[i]; };
 
   if (g.hasColors) {
