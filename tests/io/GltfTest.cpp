@@ -1,9 +1,11 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/geometric.hpp>
+#include <glm/gtc/type_ptr.hpp>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <cstring>
+#include <fstream>
 #include <set>
 
 #include "IoTestUtil.h"
@@ -275,7 +277,42 @@ TEST(Gltf, DuckDetails) {
   glm::vec3 lo, hi;
   const auto flat = m->flatten();
   ASSERT_TRUE(flat.bounds(lo, hi));
-  EXPECT_GT(hi.y - lo.y, 0.5f);  // about 1.6 units tall once the root's scale is applied
+  // About 1.6 units tall once the root's scale is applied: along +z, since glTF's +y becomes bsvr's +z.
+  EXPECT_GT(hi.z - lo.z, 0.5f);
+  EXPECT_GT(hi.z - lo.z, hi.y - lo.y);
+}
+
+TEST(Gltf, YUpFilesComeInZUpAndWritesGoOutYUp) {
+  // A vertex one metre above the floor in bsvr (z = 1) must be at glTF y = 1 in the file.
+  core::Model model;
+  core::Mesh tri;
+  tri.positions = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}};
+  tri.indices = {0, 1, 2};
+  model.addMeshNode(tri, "tri");
+  const auto path = test::scratchDir() / "axes.gltf";
+  ASSERT_TRUE(io::writeGltf(model, path));
+  std::ifstream in(path);
+  const auto doc = nlohmann::json::parse(in);
+  const auto& mat = doc.at("nodes").at(0).at("matrix");
+  glm::mat4 m;
+  for (int i = 0; i < 16; ++i) glm::value_ptr(m)[i] = mat.at(i).get<float>();
+  const glm::vec4 top = m * glm::vec4(0, 0, 1, 1);
+  EXPECT_EQ(top, glm::vec4(0, 1, 0, 1));
+  // Reading it back restores the identity exactly.
+  auto back = io::readGltf(path);
+  ASSERT_TRUE(back) << back.message();
+  EXPECT_EQ(back->nodes[0].local, glm::mat4(1.0f));
+}
+
+TEST(Gltf, KhronosBoxRootUndoesItsOwnZUpToYUpMatrix) {
+  // Box.gltf was exported from a z-up tool: its root holds the z-up -> y-up rotation, so in bsvr's
+  // z-up world the box's mesh node ends up with exactly the identity transform.
+  BSVR_REQUIRE_EXTERNAL("models/Box.gltf");
+  auto m = io::readGltf(test::externalDataDir() / "models/Box.gltf");
+  ASSERT_TRUE(m) << m.message();
+  const auto world = m->worldTransforms();
+  for (std::size_t n = 0; n < m->nodes.size(); ++n)
+    if (m->nodes[n].mesh >= 0) EXPECT_EQ(world[n], glm::mat4(1.0f)) << "node " << n;
 }
 
 TEST(Gltf, TruncatedAndWrongMagicGlb) {
@@ -385,5 +422,6 @@ TEST(Gltf, StripsFansAndNonIndexedPrimitives) {
   // No NORMAL in the file: smooth normals were computed, +z for the flat strip.
   ASSERT_EQ(mesh.normals.size(), 9u);
   EXPECT_NEAR(mesh.normals[0].z, 1.0f, 1e-5f);
-  EXPECT_EQ(m->nodes[0].local[3], glm::vec4(1, 2, 3, 1));
+  // The root's glTF translation (1, 2, 3) is (1, -3, 2) in bsvr's z-up frame.
+  EXPECT_EQ(m->nodes[0].local[3], glm::vec4(1, -3, 2, 1));
 }

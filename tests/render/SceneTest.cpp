@@ -128,14 +128,11 @@ TEST(Scene, DuckScreenshotIsYellowAndCentred) {
   ASSERT_TRUE(r) << r.message();
   auto h = (*r)->upload(*model);
   ASSERT_TRUE(h) << h.message();
-  // glTF is y-up; the project's world is z-up, so the model is stood up by +90 degrees about x.
-  const glm::mat4 yUpToZUp = glm::rotate(glm::mat4(1.0f), glm::radians(90.0f), glm::vec3(1, 0, 0));
-  const glm::vec3 wlo = glm::min(glm::vec3(yUpToZUp * glm::vec4(lo, 1)), glm::vec3(yUpToZUp * glm::vec4(hi, 1)));
-  const glm::vec3 whi = glm::max(glm::vec3(yUpToZUp * glm::vec4(lo, 1)), glm::vec3(yUpToZUp * glm::vec4(hi, 1)));
-  const Camera cam = Camera::lookAtBox(wlo, whi, glm::vec3(-1.0f, -0.5f, -0.35f), 320.0f / 240.0f);
+  // io::readGltf already stands glTF's y-up models up in bsvr's z-up world.
+  const Camera cam = Camera::lookAtBox(lo, hi, glm::vec3(-1.0f, -0.5f, -0.35f), 320.0f / 240.0f);
   const glm::vec4 clear(0.0f, 0.0f, 0.0f, 1.0f);
   (*r)->beginFrame(cam, clear);
-  (*r)->draw(*h, yUpToZUp);
+  (*r)->draw(*h);
   (*r)->endFrame();
   const core::ImageU8 img = (*r)->readPixels();
   ASSERT_TRUE(io::writePng(img, test::scratchDir() / "duck.png"));

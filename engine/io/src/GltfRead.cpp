@@ -20,6 +20,8 @@
 #include "bsvr/io/Gltf.h"
 #include "bsvr/io/Image.h"
 
+#include "GltfAxes.h"
+
 namespace bsvr::io {
 namespace {
 
@@ -586,6 +588,7 @@ struct Converter {
         out.nodes.push_back(std::move(node));
       }
     if (auto s = out.validate(); !s) return core::fail("{}: {}: {}", kFn, file, s.message());
+    for (int r : out.roots) out.nodes[r].local = detail::zUpFromYUp() * out.nodes[r].local;
     return out;
   }
 };

@@ -12,6 +12,8 @@
 #include "bsvr/io/Gltf.h"
 #include "bsvr/io/Image.h"
 
+#include "GltfAxes.h"
+
 namespace bsvr::io {
 namespace {
 
@@ -160,15 +162,19 @@ core::Status writeGltf(const core::Model& model, const std::filesystem::path& pa
     meshes.push_back(std::move(m));
   }
 
+  std::vector<char> isRoot(model.nodes.size(), 0);
+  for (int r : model.roots)
+    if (r >= 0 && r < static_cast<int>(model.nodes.size())) isRoot[r] = 1;
   for (std::size_t ni = 0; ni < model.nodes.size(); ++ni) {
     const core::Node& node = model.nodes[ni];
+    const glm::mat4 local = isRoot[ni] ? detail::yUpFromZUp() * node.local : node.local;
     json n = json::object();
     if (!node.name.empty()) n["name"] = node.name;
     if (node.mesh >= 0) n["mesh"] = node.mesh;
     if (!node.children.empty()) n["children"] = node.children;
-    if (!isIdentity(node.local)) {
+    if (!isIdentity(local)) {
       json m = json::array();
-      for (int i = 0; i < 16; ++i) m.push_back(glm::value_ptr(node.local)[i]);
+      for (int i = 0; i < 16; ++i) m.push_back(glm::value_ptr(local)[i]);
       n["matrix"] = std::move(m);
     }
     if (!node.extrasJson.empty()) {

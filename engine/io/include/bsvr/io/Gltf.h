@@ -6,6 +6,9 @@
 // accessors share vertices). Meshes always come back with normals (smooth ones computed where the file
 // has none), Node::extrasJson as compact JSON with sorted keys, and Texture::name from the image's or
 // texture's name ("" when neither has one).
+// Axes: glTF is +Y up, bsvr is +Z up. Reading rotates the scene's root nodes by +90 degrees about x
+// ((x, y, z) -> (x, -z, y), as Blender does) and writing undoes it, so files open upright in other
+// tools and models come into bsvr upright; the rotation is exact, so round trips are bit-identical.
 #pragma once
 #include <filesystem>
 
