@@ -3,7 +3,7 @@ include(GoogleTest)
 # Shared helpers: where the external data and golden images are, skip messages.
 add_library(bsvr_test_support STATIC support/TestSupport.cpp)
 target_include_directories(bsvr_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/support")
-target_link_libraries(bsvr_test_support PUBLIC bsvr_core GTest::gtest)
+target_link_libraries(bsvr_test_support PUBLIC bsvr_core bsvr_io GTest::gtest)
 target_compile_definitions(bsvr_test_support PRIVATE
   BSVR_EXTERNAL_DATA_DIR="${BSVR_EXTERNAL_DATA}"
   BSVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -113,14 +113,13 @@ int runDemo(const DemoArgs& args) {
   std::error_code ec;
   fs::create_directories(overviewDir, ec);
   if (ec) return error("bsvr demo: cannot create " + overviewDir.string() + ": " + ec.message());
-  auto context = render::OffscreenContext::create(w, h);
-  if (!context) return error("bsvr demo: " + context.message());
-  auto renderer = render::Renderer::create(**context);
-  if (!renderer) return error("bsvr demo: " + renderer.message());
-  auto uploaded = uploadScene(**renderer, *scene);
+  auto offscreen = createOffscreenRenderer(w, h);
+  if (!offscreen) return error("bsvr demo: " + offscreen.message());
+  render::Renderer& renderer = *offscreen->renderer;
+  auto uploaded = uploadScene(renderer, *scene);
   if (!uploaded) return error(uploaded.message());
 
-  auto caps = (*renderer)->upload(wallCaps(generated->grid, static_cast<float>(generated->boundsMax.z) + 0.01f));
+  auto caps = renderer.upload(wallCaps(generated->grid, static_cast<float>(generated->boundsMax.z) + 0.01f));
   if (!caps) return error("bsvr demo: " + caps.message());
 
   struct View {
@@ -145,12 +144,12 @@ int runDemo(const DemoArgs& args) {
     views.push_back({"room_" + room.name, c});
   }
   for (const View& v : views) {
-    (*renderer)->beginFrame(v.camera, glm::vec4(0.18f, 0.19f, 0.21f, 1.0f));
-    drawScene(**renderer, *uploaded, 2.0f);
-    if (v.plan) (*renderer)->draw(*caps);
-    (*renderer)->endFrame();
+    renderer.beginFrame(v.camera, glm::vec4(0.18f, 0.19f, 0.21f, 1.0f));
+    drawScene(renderer, *uploaded, 2.0f);
+    if (v.plan) renderer.draw(*caps);
+    renderer.endFrame();
     const fs::path file = overviewDir / (v.name + ".png");
-    if (core::Status s = io::writePng((*renderer)->readPixels(), file); !s) return error(s.message());
+    if (core::Status s = io::writePng(renderer.readPixels(), file); !s) return error(s.message());
     spdlog::info("  {}", file.string());
   }
   const fs::path gridPng = overviewDir / "grid.png";

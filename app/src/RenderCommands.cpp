@@ -58,16 +58,15 @@ int runRender(const RenderArgs& args) {
     camera = render::Camera::lookAtBox(scene->lo, scene->hi, glm::vec3(-1.0f, 1.5f, -0.8f), aspect, args.fov);
   }
 
-  auto context = render::OffscreenContext::create(w, h);
-  if (!context) return error("bsvr render: " + context.message());
-  auto renderer = render::Renderer::create(**context);
-  if (!renderer) return error("bsvr render: " + renderer.message());
-  auto uploaded = uploadScene(**renderer, *scene);
+  auto offscreen = createOffscreenRenderer(w, h);
+  if (!offscreen) return error("bsvr render: " + offscreen.message());
+  render::Renderer& renderer = *offscreen->renderer;
+  auto uploaded = uploadScene(renderer, *scene);
   if (!uploaded) return error(uploaded.message());
-  (*renderer)->beginFrame(camera, glm::vec4(0.18f, 0.19f, 0.21f, 1.0f));
-  drawScene(**renderer, *uploaded, args.pointSize);
-  (*renderer)->endFrame();
-  const core::ImageU8 image = (*renderer)->readPixels();
+  renderer.beginFrame(camera, glm::vec4(0.18f, 0.19f, 0.21f, 1.0f));
+  drawScene(renderer, *uploaded, args.pointSize);
+  renderer.endFrame();
+  const core::ImageU8 image = renderer.readPixels();
   if (core::Status s = io::writePng(image, args.out); !s) return error(s.message());
   spdlog::info("wrote {} ({}x{})", args.out.string(), w, h);
   return 0;

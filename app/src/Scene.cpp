@@ -147,6 +147,17 @@ void drawScene(render::Renderer& renderer, const UploadedScene& scene, float poi
   for (const auto& m : scene.markers) renderer.drawMarker(m.position + glm::vec3(0, 0, 0.02f), 0.15f, {255, 40, 40, 255});
 }
 
+core::Result<OffscreenRenderer> createOffscreenRenderer(int width, int height) {
+  OffscreenRenderer out;
+  auto context = render::OffscreenContext::create(width, height);
+  if (!context) return context.error();
+  out.context = std::move(*context);
+  auto renderer = render::Renderer::create(*out.context);
+  if (!renderer) return renderer.error();
+  out.renderer = std::move(*renderer);
+  return out;
+}
+
 core::Result<glm::vec3> parseVec3(const std::string& text, const std::string& option) {
   glm::vec3 v;
   char c1 = 0, c2 = 0;

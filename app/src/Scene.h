@@ -4,12 +4,14 @@
 #include <glm/vec3.hpp>
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "bsvr/core/Mesh.h"
 #include "bsvr/core/PointCloud.h"
 #include "bsvr/core/Result.h"
+#include "bsvr/render/Context.h"
 #include "bsvr/render/Renderer.h"
 
 namespace bsvr::app {
@@ -37,6 +39,13 @@ struct UploadedScene {
 };
 core::Result<UploadedScene> uploadScene(render::Renderer& renderer, const SceneContent& scene);
 void drawScene(render::Renderer& renderer, const UploadedScene& scene, float pointSize);
+
+// An offscreen (OSMesa) context with a renderer on it, for batch images.
+struct OffscreenRenderer {
+  std::unique_ptr<render::OffscreenContext> context;
+  std::unique_ptr<render::Renderer> renderer;
+};
+core::Result<OffscreenRenderer> createOffscreenRenderer(int width, int height);
 
 // "1.5,2,3" -> vec3; "1280x720" -> width, height.
 core::Result<glm::vec3> parseVec3(const std::string& text, const std::string& option);

@@ -56,26 +56,6 @@ core::ImageU8 renderView(const render::Camera& camera) {
   return f.renderer->readPixels();
 }
 
-void compareWithGolden(const core::ImageU8& image, const std::string& name) {
-  const fs::path golden = test::sourceDir() / "tests/golden/building" / (name + ".png");
-  const fs::path actual = test::binaryDir() / "test-output" / (name + ".png");
-  fs::create_directories(actual.parent_path());
-  ASSERT_TRUE(io::writePng(image, actual));
-  if (test::updateGolden()) {
-    fs::create_directories(golden.parent_path());
-    ASSERT_TRUE(io::writePng(image, golden));
-    GTEST_SKIP() << "golden image rewritten: " << golden;
-  }
-  auto expected = io::readImage(golden);
-  ASSERT_TRUE(expected) << expected.message() << " (BSVR_UPDATE_GOLDEN=1 writes it)";
-  ASSERT_EQ(expected->width, image.width);
-  ASSERT_EQ(expected->height, image.height);
-  const core::ImageDiff d = core::compareImages(*expected, image, 24);
-  // llvmpipe is deterministic on one machine; allow small differences across Mesa builds.
-  EXPECT_LT(d.meanAbs, 2.0) << "see " << actual;
-  EXPECT_LT(d.shareAbove, 0.01) << "see " << actual;
-}
-
 bool isBackground(const core::ImageU8& img, int x, int y) {
   return img.at(x, y, 0) < 8 && img.at(x, y, 1) < 8 && img.at(x, y, 2) > 247;
 }
@@ -86,7 +66,8 @@ TEST(BuildingRender, TopViewGoldenAndFootprint) {
   const glm::vec3 lo(f.building.boundsMin), hi(f.building.boundsMax);
   const render::Camera camera = render::Camera::topDown(lo, hi, 256.0f / 192.0f);
   const core::ImageU8 img = renderView(camera);
-  compareWithGolden(img, "top");
+  // llvmpipe is deterministic on one machine; allow small differences across Mesa builds.
+  test::expectMatchesGolden(img, "building/top.png", {2.0, 0.01, 24});
 
   int inside = 0, insideBuilding = 0, outside = 0, outsideBackground = 0;
   for (int y = 0; y < img.height; y += 2)
@@ -133,7 +114,7 @@ TEST(BuildingRender, EyeLevelViewsGolden) {
     for (int y = 0; y < img.height; ++y)
       for (int x = 0; x < img.width; ++x) background += isBackground(img, x, y);
     EXPECT_LT(background, img.width * img.height / 50) << room.name << ": looking through walls or a missing ceiling";
-    compareWithGolden(img, "room_" + room.name);
+    test::expectMatchesGolden(img, "building/room_" + room.name + ".png", {2.0, 0.01, 24});
     ++n;
   }
 }

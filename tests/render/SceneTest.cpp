@@ -53,24 +53,6 @@ core::Mesh texturedCube() {
   return m;
 }
 
-void expectMatchesGolden(const core::ImageU8& img, const std::string& name) {
-  const auto golden = test::sourceDir() / "tests/golden/render" / (name + ".png");
-  if (test::updateGolden()) {
-    ASSERT_TRUE(io::writePng(img, golden));
-    GTEST_SKIP() << "golden image written: " << golden;
-  }
-  auto expected = io::readImage(golden);
-  ASSERT_TRUE(expected) << expected.message() << " (run with BSVR_UPDATE_GOLDEN=1 to create it)";
-  ASSERT_EQ(expected->width, img.width);
-  ASSERT_EQ(expected->height, img.height);
-  ASSERT_EQ(expected->channels, img.channels);
-  const core::ImageDiff diff = core::compareImages(img, *expected, 24);
-  const auto actualPath = test::scratchDir() / (name + "_actual.png");
-  EXPECT_LT(diff.meanAbs, 1.5) << "see " << actualPath;
-  EXPECT_LT(diff.shareAbove, 0.005) << "see " << actualPath;
-  if (diff.meanAbs >= 1.5 || diff.shareAbove >= 0.005) (void)io::writePng(img, actualPath);
-}
-
 }  // namespace
 
 TEST(Scene, SyntheticSceneMatchesGolden) {
@@ -112,7 +94,7 @@ TEST(Scene, SyntheticSceneMatchesGolden) {
   // The ground is in the lower half and the sky colour (clear) in the upper corners.
   EXPECT_TRUE(px(img, 100, 140).g > px(img, 100, 140).b);
   EXPECT_LT(px(img, 3, 3).r, 30);
-  expectMatchesGolden(img, "synthetic_scene");
+  test::expectMatchesGolden(img, "render/synthetic_scene.png");
 }
 
 TEST(Scene, DuckScreenshotIsYellowAndCentred) {

@@ -2,6 +2,8 @@
 
 #include <cstdlib>
 
+#include "bsvr/io/Image.h"
+
 namespace bsvr::test {
 
 std::filesystem::path externalDataDir() {
@@ -25,6 +27,29 @@ std::filesystem::path scratchDir() {
 bool updateGolden() {
   const char* env = std::getenv("BSVR_UPDATE_GOLDEN");
   return env && std::string(env) == "1";
+}
+
+void expectMatchesGolden(const core::ImageU8& image, const std::string& relPath, const GoldenTolerance& tol) {
+  const std::filesystem::path golden = sourceDir() / "tests/golden" / relPath;
+  if (updateGolden()) {
+    std::filesystem::create_directories(golden.parent_path());
+    ASSERT_TRUE(io::writePng(image, golden));
+    GTEST_SKIP() << "golden image rewritten: " << golden;
+  }
+  auto expected = io::readImage(golden);
+  ASSERT_TRUE(expected) << expected.message() << " (BSVR_UPDATE_GOLDEN=1 writes it)";
+  ASSERT_EQ(expected->width, image.width);
+  ASSERT_EQ(expected->height, image.height);
+  ASSERT_EQ(expected->channels, image.channels);
+  const core::ImageDiff d = core::compareImages(*expected, image, tol.threshold);
+  const bool ok = d.meanAbs < tol.maxMeanAbs && d.shareAbove < tol.maxShareAbove;
+  const std::filesystem::path actual = binaryDir() / "test-output" / relPath;
+  if (!ok) {
+    std::filesystem::create_directories(actual.parent_path());
+    (void)io::writePng(image, actual);
+  }
+  EXPECT_LT(d.meanAbs, tol.maxMeanAbs) << relPath << ": see " << actual;
+  EXPECT_LT(d.shareAbove, tol.maxShareAbove) << relPath << ": see " << actual;
 }
 
 }  // namespace bsvr::test

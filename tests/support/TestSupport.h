@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 
+#include "bsvr/core/Image.h"
+
 namespace bsvr::test {
 std::filesystem::path externalDataDir();
 std::filesystem::path sourceDir();
@@ -15,6 +17,16 @@ std::filesystem::path binaryDir();
 std::filesystem::path scratchDir();
 // True when golden images should be rewritten instead of compared (env BSVR_UPDATE_GOLDEN=1).
 bool updateGolden();
+
+struct GoldenTolerance {
+  double maxMeanAbs = 1.5;     // mean absolute difference per channel value
+  double maxShareAbove = 0.005;  // share of channel values off by more than `threshold`
+  int threshold = 24;
+};
+// Compares `image` with tests/golden/<relPath> (e.g. "render/synthetic_scene.png"). With
+// BSVR_UPDATE_GOLDEN=1 it rewrites the golden and skips instead. On a mismatch the rendered image is
+// written under <build>/test-output/<relPath> for a look.
+void expectMatchesGolden(const core::ImageU8& image, const std::string& relPath, const GoldenTolerance& tolerance = {});
 }  // namespace bsvr::test
 
 // Skips the test with a clear message when an external data file is missing.

@@ -1,4 +1,5 @@
 #include "bsvr/core/Mesh.h"
+#include "bsvr/core/PointCloud.h"
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -92,15 +93,7 @@ void Mesh::append(const Mesh& other, const glm::mat4& transform) {
   textures.insert(textures.end(), other.textures.begin(), other.textures.end());
 }
 
-bool Mesh::bounds(glm::vec3& lo, glm::vec3& hi) const {
-  if (positions.empty()) return false;
-  lo = hi = positions.front();
-  for (const glm::vec3& p : positions) {
-    lo = glm::min(lo, p);
-    hi = glm::max(hi, p);
-  }
-  return true;
-}
+bool Mesh::bounds(glm::vec3& lo, glm::vec3& hi) const { return core::bounds(positions, lo, hi); }
 
 std::vector<glm::mat4> Model::worldTransforms() const {
   std::vector<glm::mat4> world(nodes.size(), glm::mat4(1.0f));

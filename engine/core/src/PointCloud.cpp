@@ -27,10 +27,12 @@ Status PointCloud::validate() const {
   return {};
 }
 
-bool PointCloud::bounds(glm::vec3& lo, glm::vec3& hi) const {
-  if (positions.empty()) return false;
-  lo = hi = positions.front();
-  for (const glm::vec3& p : positions) {
+bool PointCloud::bounds(glm::vec3& lo, glm::vec3& hi) const { return core::bounds(positions, lo, hi); }
+
+bool bounds(const std::vector<glm::vec3>& points, glm::vec3& lo, glm::vec3& hi) {
+  if (points.empty()) return false;
+  lo = hi = points.front();
+  for (const glm::vec3& p : points) {
     lo = glm::min(lo, p);
     hi = glm::max(hi, p);
   }
@@ -53,12 +55,8 @@ std::uint64_t spreadBits(std::uint64_t v) {
 std::vector<std::uint32_t> mortonOrder(const std::vector<glm::vec3>& positions) {
   BSVR_ASSERT(positions.size() <= 0xffffffffULL, "mortonOrder(): more than 2^32 points");
   std::vector<std::uint32_t> order(positions.size());
-  if (positions.empty()) return order;
-  glm::vec3 lo = positions.front(), hi = positions.front();
-  for (const glm::vec3& p : positions) {
-    lo = glm::min(lo, p);
-    hi = glm::max(hi, p);
-  }
+  glm::vec3 lo, hi;
+  if (!core::bounds(positions, lo, hi)) return order;
   const glm::vec3 extent = glm::max(hi - lo, glm::vec3(1e-9f));
   const double scale = 2097151.0 / std::max({extent.x, extent.y, extent.z});  // one cube: cells stay cubic
   const auto cell = [&](float v) { return static_cast<std::uint64_t>(std::clamp(v * scale, 0.0, 2097151.0)); };

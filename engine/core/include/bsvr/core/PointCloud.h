@@ -26,6 +26,9 @@ struct PointCloud {
   bool bounds(glm::vec3& lo, glm::vec3& hi) const;
 };
 
+// Axis-aligned bounds of a point set; false (lo, hi untouched) when it is empty.
+bool bounds(const std::vector<glm::vec3>& points, glm::vec3& lo, glm::vec3& hi);
+
 // The permutation that orders points along a Morton (Z-order) curve over their bounding cube
 // (21 bits per axis): nearby points end up nearby in memory, which speeds up rasterising (llvmpipe
 // draws a Morton-ordered cloud 1.5-2.5x faster) and cache-bound neighbour queries.
