@@ -39,7 +39,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 
 # Modules in dependency order (see ARCHITECTURE.md).
-foreach(module engine/core engine/io engine/render engine/building app)
+foreach(module engine/core engine/io engine/render engine/building engine/sim
+               mapping/grid mapping/route mapping/capture app)
   if(EXISTS "${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()

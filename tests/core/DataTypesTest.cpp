@@ -164,3 +164,28 @@ TEST(PointCloud, MortonOrderIsAPermutationThatKeepsNeighboursClose) {
   EXPECT_LT(stepSum / (order.size() - 1), 1.5);  // a Z-curve's mean step on a lattice is ~1.2 cells
   EXPECT_TRUE(mortonOrder({}).empty());
 }
+
+TEST(OccupancyGrid, CastRayStopsAtTheFirstOccupiedCell) {
+  OccupancyGrid g(40, 20, 0.1, Pose::fromXYYaw(-1.0, -1.0, 0.0));  // covers x in [-1, 3), y in [-1, 1)
+  for (int y = 0; y < 20; ++y)
+    for (int x = 0; x < 40; ++x) g.setProbability(x, y, 0.05);  // free
+  for (int y = 0; y < 20; ++y) g.setProbability(30, y, 0.95);   // a wall at x in [2.0, 2.1)
+  const GridRayHit h = castRay(g, {0.05, 0.03}, {1.0, 0.0}, 10.0);
+  ASSERT_TRUE(h.hit);
+  EXPECT_EQ(h.x, 30);
+  EXPECT_NEAR(h.distance, 1.95, 1e-9);
+  // Diagonal: hits the wall where the line x = 2.0 is crossed.
+  const GridRayHit d = castRay(g, {0.0, -0.5}, {1.0, 0.5}, 10.0);
+  ASSERT_TRUE(d.hit);
+  EXPECT_NEAR(d.distance, std::hypot(2.0, 1.0), 1e-9);
+  // Range limit and leaving the grid.
+  const GridRayHit shortRay = castRay(g, {0.05, 0.0}, {1.0, 0.0}, 1.0);
+  EXPECT_FALSE(shortRay.hit);
+  EXPECT_NEAR(shortRay.distance, 1.0, 1e-9);
+  const GridRayHit away = castRay(g, {0.05, 0.0}, {-1.0, 0.0}, 10.0);
+  EXPECT_FALSE(away.hit);
+  // Unknown cells block only when asked.
+  g.setProbability(15, 10, 0.5);
+  EXPECT_FALSE(castRay(g, {0.0, 0.05}, {1.0, 0.0}, 1.0).hit);
+  EXPECT_TRUE(castRay(g, {0.0, 0.05}, {1.0, 0.0}, 1.0, true).hit);
+}

@@ -137,7 +137,8 @@ std::string moduleOf(const std::map<std::string, Manifest>& manifests, const std
 
 std::vector<std::string> dependencyViolations(const std::map<std::string, Manifest>& manifests,
                                               const std::vector<Include>& includes) {
-  static const std::regex own(R"(^bsvr/([a-z_]+)/)");
+  // bsvr/io/X.h -> bsvr_io; bsvr/mapping/grid/X.h -> bsvr_mapping_grid.
+  static const std::regex own(R"(^bsvr/((?:mapping/)?[a-z_]+)/)");
   std::vector<std::string> v;
   for (const Include& i : includes) {
     std::smatch m;
@@ -147,7 +148,8 @@ std::vector<std::string> dependencyViolations(const std::map<std::string, Manife
       v.push_back(i.file + ": not inside any module folder with a manifest");
       continue;
     }
-    const std::string to = "bsvr_" + m[1].str();
+    std::string to = "bsvr_" + m[1].str();
+    std::replace(to.begin(), to.end(), '/', '_');
     if (to == from) continue;
     if (!manifests.count(to)) {
       v.push_back(i.file + ":" + std::to_string(i.line) + ": includes unknown module " + to);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace bsvr::core {
 
@@ -58,6 +59,50 @@ OccupancyGrid::Counts OccupancyGrid::counts() const {
         case CellState::Unknown: ++c.unknown; break;
       }
   return c;
+}
+
+GridRayHit castRay(const OccupancyGrid& grid, const glm::dvec2& from, const glm::dvec2& direction, double maxRange,
+                   bool stopAtUnknown) {
+  GridRayHit out;
+  const double len = std::hypot(direction.x, direction.y);
+  BSVR_ASSERT(len > 0.0, "castRay(): zero direction");
+  // Work in the grid frame, in cell units.
+  const Pose inv = grid.origin().inverse();
+  const glm::dvec3 o = inv.apply(glm::dvec3(from, 0.0));
+  const glm::dvec3 d3 = inv.rotate(glm::dvec3(direction / len, 0.0));
+  const double res = grid.resolution();
+  const double px = o.x / res, py = o.y / res, dx = d3.x, dy = d3.y;
+  int x = static_cast<int>(std::floor(px)), y = static_cast<int>(std::floor(py));
+  const int stepX = dx > 0 ? 1 : -1, stepY = dy > 0 ? 1 : -1;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double tDeltaX = dx != 0 ? std::abs(1.0 / dx) : inf;
+  const double tDeltaY = dy != 0 ? std::abs(1.0 / dy) : inf;
+  double tMaxX = dx != 0 ? ((dx > 0 ? (x + 1 - px) : (px - x)) * tDeltaX) : inf;
+  double tMaxY = dy != 0 ? ((dy > 0 ? (y + 1 - py) : (py - y)) * tDeltaY) : inf;
+  const double tEnd = maxRange / res;
+  double t = 0.0;
+  while (t <= tEnd) {
+    if (!grid.contains(x, y)) break;
+    const CellState s = grid.state(x, y);
+    if (s == CellState::Occupied || (stopAtUnknown && s == CellState::Unknown)) {
+      out.hit = true;
+      out.distance = t * res;
+      out.x = x;
+      out.y = y;
+      return out;
+    }
+    if (tMaxX < tMaxY) {
+      t = tMaxX;
+      tMaxX += tDeltaX;
+      x += stepX;
+    } else {
+      t = tMaxY;
+      tMaxY += tDeltaY;
+      y += stepY;
+    }
+  }
+  out.distance = std::min(t, tEnd) * res;
+  return out;
 }
 
 }  // namespace bsvr::core

@@ -61,6 +61,16 @@ class OccupancyGrid {
   std::vector<float> m_logOdds;
 };
 
+// A ray through the grid (Amanatides-Woo traversal, exact cell order). It stops at the first cell
+// that is Occupied (or, with stopAtUnknown, Unknown) or when it leaves the grid or maxRange.
+struct GridRayHit {
+  bool hit = false;        // stopped by a blocking cell
+  double distance = 0.0;   // metres to where the ray entered the blocking cell, or travelled
+  int x = -1, y = -1;      // the blocking cell (valid when hit)
+};
+GridRayHit castRay(const OccupancyGrid& grid, const glm::dvec2& from, const glm::dvec2& direction, double maxRange,
+                   bool stopAtUnknown = false);
+
 double probabilityToLogOdds(double p);
 double logOddsToProbability(double l);
 
