@@ -1,6 +1,10 @@
 // app: one function per subcommand; each returns the process exit code (0 ok, 1 error in the input
 // or the work, 2 environment problem such as no display) after printing one clear message on error.
 #pragma once
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -41,6 +45,29 @@ struct DemoArgs {
   std::string size = "1280x960";
 };
 int runDemo(const DemoArgs& args);
+
+struct CaptureArgs {
+  std::filesystem::path building;  // `bsvr building generate` output
+  std::filesystem::path out;
+  std::uint64_t seed = 1;
+  std::optional<glm::dvec3> start;  // x, y, yaw (radians)
+  double rgbdHz = 30.0;
+  int panoramaWidth = 4096;
+  double panoramaEvery = 2.0;
+  double captureSeconds = 0.0;  // 0 = the whole route
+};
+int runCapture(const CaptureArgs& args);
+
+struct RouteArgs {
+  std::filesystem::path grid;  // map_server YAML
+  std::filesystem::path out;
+  std::optional<std::filesystem::path> png;
+  std::optional<glm::dvec2> start;
+  double wallDistance = 0.6;
+  double nodeSpacing = 1.0;
+  double robotRadius = 0.2;
+};
+int runRoute(const RouteArgs& args);
 
 // The sample building shipped with the sources (assets/buildings/office).
 std::filesystem::path defaultBuilding();

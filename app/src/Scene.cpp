@@ -168,6 +168,15 @@ core::Result<glm::vec3> parseVec3(const std::string& text, const std::string& op
   return v;
 }
 
+core::Result<glm::dvec2> parseVec2(const std::string& text, const std::string& option) {
+  glm::dvec2 v;
+  char c = 0;
+  std::istringstream ss(text);
+  if (!(ss >> v.x >> c >> v.y) || c != ',' || !ss.eof() || !std::isfinite(v.x) || !std::isfinite(v.y))
+    return core::fail("bsvr: {} '{}': expected two numbers X,Y", option, text);
+  return v;
+}
+
 core::Result<std::pair<int, int>> parseSize(const std::string& text, const std::string& option) {
   int w = 0, h = 0;
   char x = 0;

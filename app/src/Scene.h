@@ -1,6 +1,7 @@
 // app: what `bsvr render` and `bsvr view` show — the models, clouds and markers found in what the
 // user named (a .glb/.gltf/.obj/... model, a .ply cloud, or a map folder), uploaded to a renderer.
 #pragma once
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include <filesystem>
@@ -49,6 +50,7 @@ core::Result<OffscreenRenderer> createOffscreenRenderer(int width, int height);
 
 // "1.5,2,3" -> vec3; "1280x720" -> width, height.
 core::Result<glm::vec3> parseVec3(const std::string& text, const std::string& option);
+core::Result<glm::dvec2> parseVec2(const std::string& text, const std::string& option);
 core::Result<std::pair<int, int>> parseSize(const std::string& text, const std::string& option);
 
 }  // namespace bsvr::app

@@ -3,7 +3,12 @@
 
 #include <string>
 
+#include <glm/trigonometric.hpp>
+
+#include <cstdio>
+
 #include "Commands.h"
+#include "Scene.h"
 #include "bsvr/core/Log.h"
 
 int main(int argc, char** argv) {
@@ -54,6 +59,39 @@ int main(int argc, char** argv) {
   viewCmd->add_option("--point-size", view.pointSize, "point size in pixels")->capture_default_str();
   viewCmd->add_option("--seconds", view.seconds, "close after this many seconds (0 = never)");
 
+  // capture
+  CaptureArgs cap;
+  std::string capStart;
+  CLI::App* capture = cli.add_subcommand(
+      "capture", "The simulated ARC robot: explore, map, plan the route, record RGB-D + panoramas along it");
+  capture->add_option("--building", cap.building, "a `bsvr building generate` output folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  capture->add_option("--out", cap.out, "recording folder (must not exist or be empty)")->required();
+  capture->add_option("--seed", cap.seed, "seed of every random choice (sensor noise, particle filter)")->capture_default_str();
+  capture->add_option("--start", capStart, "start pose X,Y,YAW_DEG (default: the most open spot)");
+  capture->add_option("--rgbd-hz", cap.rgbdHz, "RGB-D frames per second")->capture_default_str()->check(CLI::Range(0.1, 30.0));
+  capture->add_option("--panorama-width", cap.panoramaWidth, "equirectangular width (height = width / 2)")
+      ->capture_default_str()
+      ->check(CLI::Range(64, 8192));
+  capture->add_option("--panorama-every", cap.panoramaEvery, "metres between panoramas (plus one at every route node)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 1000.0));
+  capture->add_option("--capture-seconds", cap.captureSeconds, "stop following the route after this long (0 = whole route)")
+      ->capture_default_str();
+
+  // route
+  RouteArgs rt;
+  std::string rtStart, rtPng;
+  CLI::App* route = cli.add_subcommand("route", "The paper's data-collection route on an occupancy grid");
+  route->add_option("--grid", rt.grid, "map_server YAML (with its PGM)")->required()->check(CLI::ExistingFile);
+  route->add_option("--out", rt.out, "route.json")->required();
+  route->add_option("--png", rtPng, "picture of the distance field, nodes, edges and route");
+  route->add_option("--start", rtStart, "robot position X,Y (default: the largest free region)");
+  route->add_option("--wall-distance", rt.wallDistance, "distance of the A boundary from the walls, m")->capture_default_str();
+  route->add_option("--node-spacing", rt.nodeSpacing, "metres between nodes")->capture_default_str();
+  route->add_option("--robot-radius", rt.robotRadius, "metres of clearance the robot needs")->capture_default_str();
+
   // demo
   DemoArgs demo;
   demo.building = defaultBuilding();
@@ -70,5 +108,22 @@ int main(int argc, char** argv) {
   if (render->parsed()) return runRender(ren);
   if (viewCmd->parsed()) return runView(view);
   if (demoCmd->parsed()) return runDemo(demo);
+  if (capture->parsed()) {
+    if (!capStart.empty()) {
+      auto v = parseVec3(capStart, "--start");
+      if (!v) return (std::fprintf(stderr, "%s\n", v.message().c_str()), 1);
+      cap.start = glm::dvec3(v->x, v->y, glm::radians(static_cast<double>(v->z)));
+    }
+    return runCapture(cap);
+  }
+  if (route->parsed()) {
+    if (!rtPng.empty()) rt.png = rtPng;
+    if (!rtStart.empty()) {
+      auto v = parseVec2(rtStart, "--start");
+      if (!v) return (std::fprintf(stderr, "%s\n", v.message().c_str()), 1);
+      rt.start = *v;
+    }
+    return runRoute(rt);
+  }
   return 1;
 }

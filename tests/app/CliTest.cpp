@@ -10,6 +10,7 @@
 #include "TestSupport.h"
 #include "bsvr/io/Gltf.h"
 #include "bsvr/io/Image.h"
+#include "bsvr/io/Tum.h"
 
 namespace fs = std::filesystem;
 
@@ -108,6 +109,51 @@ TEST(Cli, ViewOpensAWindowWhenADisplayExists) {
   if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no DISPLAY (make test runs the suite under xvfb-run)";
   const CmdResult v = run("view \"" + (bsvr::test::sourceDir() / "assets/models/chair.glb").string() + "\" --seconds 0.5");
   EXPECT_EQ(v.code, 0) << v.output;
+}
+
+TEST(Cli, RouteOnAGridAndItsErrors) {
+  const fs::path dir = bsvr::test::scratchDir();
+  const CmdResult g = run("building generate \"" + office().string() + "\" --out \"" + (dir / "truth").string() + "\"");
+  ASSERT_EQ(g.code, 0) << g.output;
+  const CmdResult r = run("route --grid \"" + (dir / "truth/grid.yaml").string() + "\" --out \"" + (dir / "route.json").string() +
+                          "\" --png \"" + (dir / "route.png").string() + "\"");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("coverage"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "route.json"));
+  EXPECT_TRUE(fs::exists(dir / "route.png"));
+  // A start inside a wall: one clear message naming the position, nothing written.
+  const CmdResult wall = run("route --grid \"" + (dir / "truth/grid.yaml").string() + "\" --out \"" + (dir / "bad.json").string() +
+                             "\" --start 0,0");
+  EXPECT_EQ(wall.code, 1) << wall.output;
+  EXPECT_NE(wall.output.find("0.00"), std::string::npos) << wall.output;
+  EXPECT_FALSE(fs::exists(dir / "bad.json"));
+  // A corrupt YAML names the file.
+  { std::FILE* f = std::fopen((dir / "broken.yaml").c_str(), "w"); std::fputs("image: [unclosed\n", f); std::fclose(f); }
+  const CmdResult yaml = run("route --grid \"" + (dir / "broken.yaml").string() + "\" --out \"" + (dir / "x.json").string() + "\"");
+  EXPECT_EQ(yaml.code, 1);
+  EXPECT_NE(yaml.output.find("broken.yaml"), std::string::npos) << yaml.output;
+}
+
+TEST(Cli, CaptureExploresTheBuildingAndRecordsATumSequence) {
+  const fs::path dir = bsvr::test::scratchDir();
+  const CmdResult g = run("building generate \"" + office().string() + "\" --out \"" + (dir / "truth").string() + "\"");
+  ASSERT_EQ(g.code, 0) << g.output;
+  const fs::path rec = dir / "rec";
+  const CmdResult c = run("capture --building \"" + (dir / "truth").string() + "\" --out \"" + rec.string() +
+                          "\" --seed 3 --rgbd-hz 2 --panorama-width 256 --panorama-every 4 --capture-seconds 20");
+  ASSERT_EQ(c.code, 0) << c.output;
+  std::printf("%s", c.output.substr(c.output.find("bsvr capture:")).c_str());
+  auto seq = bsvr::io::readTumSequence(rec);
+  ASSERT_TRUE(seq) << seq.message();
+  EXPECT_GE(seq->frames.size(), 30u);
+  EXPECT_EQ(seq->groundTruth.size(), seq->frames.size());
+  for (const char* f : {"calibration.json", "recording.json", "grid.yaml", "grid.pgm", "route.json", "route.png",
+                        "odometry.txt", "robot_groundtruth.txt", "scans.txt", "panoramas.txt"})
+    EXPECT_TRUE(fs::exists(rec / f)) << f;
+  // The recording is refused a second time into the same folder.
+  const CmdResult again = run("capture --building \"" + (dir / "truth").string() + "\" --out \"" + rec.string() + "\"");
+  EXPECT_EQ(again.code, 1);
+  EXPECT_NE(again.output.find("not empty"), std::string::npos) << again.output;
 }
 
 TEST(Cli, DemoWritesGroundTruthAndOverviews) {

@@ -80,11 +80,14 @@ GridRayHit castRay(const OccupancyGrid& grid, const glm::dvec2& from, const glm:
   double tMaxX = dx != 0 ? ((dx > 0 ? (x + 1 - px) : (px - x)) * tDeltaX) : inf;
   double tMaxY = dy != 0 ? ((dy > 0 ? (y + 1 - py) : (py - y)) * tDeltaY) : inf;
   const double tEnd = maxRange / res;
+  // state() without its exp(): compare log-odds with the thresholds' log-odds.
+  const double occupiedL = probabilityToLogOdds(grid.occupiedThresh);
+  const double freeL = probabilityToLogOdds(grid.freeThresh);
   double t = 0.0;
   while (t <= tEnd) {
     if (!grid.contains(x, y)) break;
-    const CellState s = grid.state(x, y);
-    if (s == CellState::Occupied || (stopAtUnknown && s == CellState::Unknown)) {
+    const double l = grid.logOdds(x, y);
+    if (l > occupiedL || (stopAtUnknown && l >= freeL)) {
       out.hit = true;
       out.distance = t * res;
       out.x = x;

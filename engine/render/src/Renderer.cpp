@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "GlFunctions.h"
+#include "bsvr/render/PinholeProjection.h"
 #include "ShaderSources.h"
 
 namespace bsvr::render {
@@ -95,6 +96,9 @@ struct Renderer::Impl {
   // Multisampled target (only with options.msaaSamples > 0).
   GLuint msaaFbo = 0, msaaColor = 0, msaaDepth = 0;
   int msaaWidth = 0, msaaHeight = 0;
+  // Single-sample depth copy for readDepth() with MSAA.
+  GLuint depthFbo = 0, depthRb = 0;
+  int depthWidth = 0, depthHeight = 0;
 
   // Current frame.
   Camera camera;
@@ -297,6 +301,8 @@ Renderer::~Renderer() {
   for (auto& [id, l] : d.lineSets) d.destroy(l);
   d.destroy(d.marker);
   d.destroyMsaa();
+  if (d.depthFbo) d.gl.DeleteFramebuffers(1, &d.depthFbo);
+  if (d.depthRb) d.gl.DeleteRenderbuffers(1, &d.depthRb);
   d.gl.DeleteProgram(d.mesh.id);
   d.gl.DeleteProgram(d.points.id);
   d.gl.DeleteProgram(d.lines.id);
@@ -518,14 +524,29 @@ void Renderer::release(LinesHandle h) {
 // ---------------------------------------------------------------------------------------- frames
 
 void Renderer::beginFrame(const Camera& camera, const glm::vec4& clearColor) {
+  const float aspect = static_cast<float>(std::max(1, m_context.width())) /
+                       static_cast<float>(std::max(1, m_context.height()));
+  m_impl->camera = camera;
+  beginFrameImpl(camera.view(), camera.projection(aspect), camera.eye, clearColor);
+}
+
+void Renderer::beginFrame(const glm::mat4& view, const glm::mat4& projection, const glm::vec4& clearColor) {
+  const glm::vec3 eye = glm::vec3(glm::inverse(glm::dmat4(view))[3]);
+  Camera camera;  // kept only for its eye; the matrices below are what is drawn with
+  camera.eye = eye;
+  m_impl->camera = camera;
+  beginFrameImpl(view, projection, eye, clearColor);
+}
+
+void Renderer::beginFrameImpl(const glm::mat4& view, const glm::mat4& projection, const glm::vec3& eye,
+                              const glm::vec4& clearColor) {
   m_context.makeCurrent();
   Impl& d = *m_impl;
   auto& gl = d.gl;
   d.width = std::max(1, m_context.width());
   d.height = std::max(1, m_context.height());
-  d.camera = camera;
-  d.projection = camera.projection(static_cast<float>(d.width) / static_cast<float>(d.height));
-  d.viewProj = d.projection * camera.view();
+  d.projection = projection;
+  d.viewProj = projection * view;
   d.stats = {};
   d.ensureMsaa();
   gl.BindFramebuffer(GL_FRAMEBUFFER, d.options.msaaSamples > 0 ? d.msaaFbo : 0);
@@ -538,7 +559,7 @@ void Renderer::beginFrame(const Camera& camera, const glm::vec4& clearColor) {
   // Per-frame uniforms of the mesh program.
   gl.UseProgram(d.mesh.id);
   gl.UniformMatrix4fv(d.mesh.viewProj, 1, GL_FALSE, glm::value_ptr(d.viewProj));
-  gl.Uniform3fv(d.mesh.eye, 1, glm::value_ptr(camera.eye));
+  gl.Uniform3fv(d.mesh.eye, 1, glm::value_ptr(eye));
   gl.Uniform3fv(d.mesh.sky, 1, glm::value_ptr(d.options.skyColor));
   gl.Uniform3fv(d.mesh.ground, 1, glm::value_ptr(d.options.groundColor));
   gl.Uniform1f(d.mesh.headlight, d.options.headlight);
@@ -670,6 +691,48 @@ core::ImageU8 Renderer::readPixels() {
   const std::size_t row = static_cast<std::size_t>(w) * 3;
   for (int y = 0; y < h; ++y)
     std::memcpy(&img.data[static_cast<std::size_t>(y) * row], &bottomUp.data[static_cast<std::size_t>(h - 1 - y) * row], row);
+  return img;
+}
+
+core::ImageF Renderer::readDepth() {
+  m_context.makeCurrent();
+  Impl& d = *m_impl;
+  auto& gl = d.gl;
+  const int w = std::max(1, m_context.width());
+  const int h = std::max(1, m_context.height());
+  if (d.options.msaaSamples > 0 && d.msaaFbo) {
+    // Depth cannot be resolved by averaging; copy sample 0 into a single-sample buffer of the same
+    // format (the default framebuffer's depth format may differ, which a blit does not allow).
+    if (!d.depthFbo || d.depthWidth != w || d.depthHeight != h) {
+      if (d.depthFbo) gl.DeleteFramebuffers(1, &d.depthFbo);
+      if (d.depthRb) gl.DeleteRenderbuffers(1, &d.depthRb);
+      gl.CreateFramebuffers(1, &d.depthFbo);
+      gl.CreateRenderbuffers(1, &d.depthRb);
+      gl.NamedRenderbufferStorageMultisample(d.depthRb, 0, GL_DEPTH_COMPONENT24, w, h);
+      gl.NamedFramebufferRenderbuffer(d.depthFbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, d.depthRb);
+      d.depthWidth = w;
+      d.depthHeight = h;
+    }
+    gl.BlitNamedFramebuffer(d.msaaFbo, d.depthFbo, 0, 0, w, h, 0, 0, w, h, GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, d.depthFbo);
+  } else {
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  }
+  std::vector<float> bottomUp(static_cast<std::size_t>(w) * h);
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl.ReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, bottomUp.data());
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  core::ImageF img(w, h, 1);
+  // A 24-bit buffer holds k / (2^24 - 1); snap the float back to that grid before linearising so the
+  // conversion to float costs nothing.
+  constexpr double kSteps = 16777215.0;
+  for (int y = 0; y < h; ++y) {
+    const float* src = &bottomUp[static_cast<std::size_t>(h - 1 - y) * w];
+    for (int x = 0; x < w; ++x) {
+      const double wd = std::round(static_cast<double>(src[x]) * kSteps) / kSteps;
+      img.at(x, y) = static_cast<float>(linearDepth(d.projection, wd));
+    }
+  }
   return img;
 }
 

@@ -117,6 +117,10 @@ class Renderer {
   // --- per frame ---
   // Sets the viewport to the context size, clears colour (linear 0..1, written as is) and depth.
   void beginFrame(const Camera& camera, const glm::vec4& clearColor = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+  // Same with explicit matrices (e.g. projectionFromIntrinsics / viewFromCameraPose in
+  // PinholeProjection.h); the headlight sits at the eye implied by `view`.
+  void beginFrame(const glm::mat4& view, const glm::mat4& projection,
+                  const glm::vec4& clearColor = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
   void draw(MeshHandle mesh, const glm::mat4& model = glm::mat4(1.0f));
   void draw(ModelHandle model, const glm::mat4& transform = glm::mat4(1.0f));
   void draw(CloudHandle cloud, const glm::mat4& model = glm::mat4(1.0f), const PointStyle& style = {});
@@ -129,6 +133,11 @@ class Renderer {
   void finish();
   // The finished frame as RGB8, top row first. Call after endFrame() and before swapBuffers().
   core::ImageU8 readPixels();
+  // The finished frame's depth as linear metres along the optical axis (the eye's -z), top row
+  // first, computed in double from the depth buffer with the frame's projection; 0 where nothing was
+  // drawn. Call after endFrame() and before swapBuffers(). With MSAA one sample per pixel
+  // is used (not necessarily at the pixel centre).
+  core::ImageF readDepth();
 
   const FrameStats& stats() const;  // of the current / last frame
   Context& context() { return m_context; }
@@ -137,6 +146,8 @@ class Renderer {
 
  private:
   explicit Renderer(Context& context);
+  void beginFrameImpl(const glm::mat4& view, const glm::mat4& projection, const glm::vec3& eye,
+                      const glm::vec4& clearColor);
   Context& m_context;
   std::unique_ptr<Impl> m_impl;
 };

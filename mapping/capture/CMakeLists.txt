@@ -1,0 +1,2 @@
+bsvr_module(NAME bsvr_mapping_capture DEPS bsvr_core bsvr_io bsvr_mapping_grid bsvr_mapping_route)
+target_link_libraries(bsvr_mapping_capture PRIVATE nlohmann_json::nlohmann_json)

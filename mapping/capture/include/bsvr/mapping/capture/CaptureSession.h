@@ -1,0 +1,80 @@
+// mapping/capture: the ARC's whole data-collection job on any core::RobotPlatform (paper, III and
+// IV.A-C), as one call:
+//   1. explore: frontier exploration with online grid mapping — each scan pair is aligned to the map
+//      built so far (odometry prediction + scan matching) and then integrated (a Hector-style SLAM);
+//   2. the final occupancy grid is written (grid.pgm + grid.yaml);
+//   3. localisation on that grid (Monte-Carlo filter + scan matcher) from the pose where exploration
+//      ended;
+//   4. the route graph and the route (Steps 1-7, the reverse pass included) from the robot's position;
+//   5. the robot follows the route under the platform's limits, localising at the scan rate, and the
+//      recording is written frame by frame (RGB-D, scans, panoramas every N metres and at each route
+//      node, estimated and — where the platform knows it — true poses).
+// The map frame is the frame of `initialPose`: a session told where the robot starts (e.g. an
+// operator placing it on a known spot) maps in that frame; with the identity it maps in the robot's
+// starting frame. Cancelling (Progress::cancel) stops at the next control step and leaves the
+// recording complete up to the last frame written (recording.json then says "completed": false).
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "bsvr/core/Pose.h"
+#include "bsvr/core/Progress.h"
+#include "bsvr/core/Result.h"
+#include "bsvr/core/RobotPlatform.h"
+#include "bsvr/mapping/capture/Navigation.h"
+#include "bsvr/mapping/grid/GridMapper.h"
+#include "bsvr/mapping/grid/Localizer.h"
+#include "bsvr/mapping/route/RouteGraph.h"
+
+namespace bsvr::mapping {
+
+inline GridMapperOptions defaultCaptureMapping() {
+  GridMapperOptions m;
+  m.freeStopShort = 0.1;  // beams grazing a wall must not punch holes into it
+  return m;
+}
+
+struct CaptureOptions {
+  std::uint64_t seed = 1;           // the localiser's particle filter
+  core::Pose initialPose;           // robot base pose at the start, in the map frame
+  GridMapperOptions mapping = defaultCaptureMapping();
+  LocalizerOptions localization;
+  RouteOptions route;
+  FrontierOptions frontier;
+  FollowerOptions follower;         // speed limits are also clamped to the platform's calibration
+  double controlHz = 30.0;          // drive commands
+  double scanHz = 10.0;             // scans: mapping, localisation, recording
+  double rgbdHz = 30.0;             // RGB-D frames recorded while following the route
+  double panoramaEveryMetres = 2.0; // and one at every route node when panoramaAtNodes
+  bool panoramaAtNodes = true;
+  double explorationTimeLimit = 1800.0;  // seconds of platform time
+  double captureTimeLimit = 0.0;    // seconds of route following; 0 = the whole route
+  double mapRefreshSeconds = 1.0;   // how often exploration rebuilds the matcher's field from the map
+  std::string software = "bsvr";    // written into recording.json
+};
+
+struct LocalizationStats {
+  std::size_t updates = 0, matched = 0;
+  double rmsPosition = 0.0, maxPosition = 0.0;  // metres, against the platform's truth (0 without)
+  double rmsYawDeg = 0.0, maxYawDeg = 0.0;
+  bool haveTruth = false;
+};
+
+struct CaptureSummary {
+  double explorationSeconds = 0.0, explorationDistance = 0.0;
+  std::size_t frontierGoals = 0;
+  LocalizationStats slam;          // pose error while exploring (mapping + matching)
+  LocalizationStats localization;  // pose error while following the route
+  std::size_t routeNodes = 0, routeA = 0, routeB = 0, routeC = 0;
+  double routeLength = 0.0, coverage = 0.0;
+  double captureSeconds = 0.0, capturedDistance = 0.0;
+  std::size_t rgbdFrames = 0, panoramas = 0, scans = 0;
+  bool completed = false;  // false when cancelled or stopped by captureTimeLimit
+  double wallSeconds = 0.0;
+};
+
+core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const CaptureOptions& options,
+                                        const std::filesystem::path& outDir, core::Progress& progress);
+
+}  // namespace bsvr::mapping

@@ -1,0 +1,341 @@
+#include "bsvr/mapping/capture/CaptureSession.h"
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/constants.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <memory>
+
+#include "bsvr/core/Log.h"
+#include "bsvr/io/Image.h"
+#include "bsvr/io/MapServer.h"
+#include "bsvr/mapping/capture/RecordingWriter.h"
+#include "bsvr/mapping/grid/LikelihoodField.h"
+#include "bsvr/mapping/grid/PlanarPose.h"
+#include "bsvr/mapping/grid/ScanMatcher.h"
+#include "bsvr/mapping/route/Coverage.h"
+#include "bsvr/mapping/route/Route.h"
+#include "bsvr/mapping/route/RouteImage.h"
+#include "bsvr/mapping/route/RouteJson.h"
+
+namespace bsvr::mapping {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr std::string_view kFn = "mapping::runCapture()";
+
+core::Pose planar(const core::Pose& p) { return core::Pose::fromXYYaw(p.translation().x, p.translation().y, p.yaw()); }
+glm::dvec2 xy(const core::Pose& p) { return {p.translation().x, p.translation().y}; }
+
+// Pose error statistics against the platform's truth, where it has one.
+class ErrorTracker {
+ public:
+  void add(const core::Pose& estimate, const std::optional<core::Pose>& truth, bool matched) {
+    ++m_stats.updates;
+    if (matched) ++m_stats.matched;
+    if (!truth) return;
+    m_stats.haveTruth = true;
+    const double e = glm::length(xy(estimate) - xy(*truth));
+    const double yaw = std::abs(wrapAngle(estimate.yaw() - truth->yaw())) * 180.0 / glm::pi<double>();
+    m_sumSq += e * e;
+    m_sumYawSq += yaw * yaw;
+    ++m_n;
+    m_stats.maxPosition = std::max(m_stats.maxPosition, e);
+    m_stats.maxYawDeg = std::max(m_stats.maxYawDeg, yaw);
+  }
+  LocalizationStats stats() const {
+    LocalizationStats s = m_stats;
+    if (m_n > 0) {
+      s.rmsPosition = std::sqrt(m_sumSq / m_n);
+      s.rmsYawDeg = std::sqrt(m_sumYawSq / m_n);
+    }
+    return s;
+  }
+
+ private:
+  LocalizationStats m_stats;
+  double m_sumSq = 0.0, m_sumYawSq = 0.0;
+  std::size_t m_n = 0;
+};
+
+nlohmann::json statsJson(const LocalizationStats& s) {
+  nlohmann::json j = {{"updates", s.updates}, {"scan_matched", s.matched}};
+  if (s.haveTruth)
+    j.update({{"rms_position_m", s.rmsPosition}, {"max_position_m", s.maxPosition}, {"rms_yaw_deg", s.rmsYawDeg},
+              {"max_yaw_deg", s.maxYawDeg}});
+  return j;
+}
+
+core::Status writeManifest(const fs::path& dir, const CaptureOptions& o, const CaptureSummary& s) {
+  nlohmann::json j;
+  j["version"] = 1;
+  j["software"] = o.software;
+  j["seed"] = o.seed;
+  j["completed"] = s.completed;
+  j["layout"] = "TUM RGB-D (rgb.txt, depth.txt, groundtruth.txt) + odometry.txt, robot_groundtruth.txt, scans.txt, "
+                "panoramas.txt, calibration.json, grid.pgm/.yaml, route.json";
+  j["rates_hz"] = {{"control", o.controlHz}, {"scan", o.scanHz}, {"rgbd", o.rgbdHz}};
+  j["panorama_every_m"] = o.panoramaEveryMetres;
+  j["exploration"] = {{"seconds", s.explorationSeconds}, {"distance_m", s.explorationDistance},
+                      {"frontier_goals", s.frontierGoals}, {"pose_error", statsJson(s.slam)}};
+  j["route"] = {{"nodes", s.routeNodes}, {"A", s.routeA}, {"B", s.routeB}, {"C", s.routeC},
+                {"length_m", s.routeLength}, {"coverage", s.coverage}};
+  j["capture"] = {{"seconds", s.captureSeconds}, {"distance_m", s.capturedDistance}, {"rgbd_frames", s.rgbdFrames},
+                  {"panoramas", s.panoramas}, {"scans", s.scans}, {"localization", statsJson(s.localization)}};
+  j["wall_seconds"] = s.wallSeconds;
+  const fs::path tmp = dir / "recording.json.tmp";
+  {
+    std::ofstream out(tmp);
+    out << j.dump(2) << "\n";
+    if (!out) return core::fail("{}: {}: write failed", kFn, tmp.string());
+  }
+  std::error_code ec;
+  fs::rename(tmp, dir / "recording.json", ec);
+  if (ec) return core::fail("{}: {}: {}", kFn, (dir / "recording.json").string(), ec.message());
+  return {};
+}
+
+// Drives the platform one control step and keeps the estimate up to date with odometry.
+struct Driver {
+  core::RobotPlatform& robot;
+  double dt;
+  core::Pose estimate;
+  core::Pose lastOdometry;
+  double distance = 0.0;  // travelled by the estimate, metres
+
+  void step(const DriveCommand& cmd) {
+    robot.drive(cmd.v, cmd.omega, dt);
+    const core::Pose odo = robot.odometry();
+    const core::Pose next = planar(estimate * (lastOdometry.inverse() * odo));
+    distance += glm::length(xy(next) - xy(estimate));
+    estimate = next;
+    lastOdometry = odo;
+  }
+};
+
+}  // namespace
+
+core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const CaptureOptions& o, const fs::path& outDir,
+                                        core::Progress& progress) {
+  const auto wallStart = std::chrono::steady_clock::now();
+  if (!(o.controlHz > 0 && o.scanHz > 0 && o.rgbdHz > 0 && o.scanHz <= o.controlHz && o.rgbdHz <= o.controlHz))
+    return core::fail("{}: rates must be positive with scan and RGB-D rates at most the control rate", kFn);
+  auto writerResult = RecordingWriter::create(outDir);
+  if (!writerResult) return writerResult.error();
+  RecordingWriter& writer = **writerResult;
+  const core::PlatformCalibration& cal = robot.calibration();
+  if (core::Status s = writer.writeCalibration(cal); !s) return s.error();
+
+  CaptureSummary summary;
+  FollowerOptions follow = o.follower;
+  follow.maxSpeed = std::min(follow.maxSpeed, cal.maxSpeed);
+  follow.maxTurnRate = std::min(follow.maxTurnRate, cal.maxTurnRate);
+  const double dt = 1.0 / o.controlHz;
+  const int scanEvery = std::max(1, static_cast<int>(std::lround(o.controlHz / o.scanHz)));
+  const int rgbdEvery = std::max(1, static_cast<int>(std::lround(o.controlHz / o.rgbdHz)));
+  Driver driver{robot, dt, planar(o.initialPose), robot.odometry()};
+
+  // --- 1. exploration with online mapping ---
+  spdlog::info("capture 1/4: exploring (frontiers, online mapping)");
+  GridMapper mapper(o.mapping);  // (exhausted goals are kept in `unreachable` below)
+  for (const core::LaserScan& s : robot.scan())
+    if (core::Status st = mapper.integrate(s, driver.estimate); !st) return st.error();
+  ErrorTracker slamError;
+  std::shared_ptr<const LikelihoodField> field;
+  double fieldTime = -1e9;
+  const double exploreStart = robot.time();
+  std::vector<glm::dvec2> unreachable;
+  long tick = 0;
+  progress.begin("capture: exploring", static_cast<std::size_t>(o.explorationTimeLimit));
+  auto scanStep = [&]() -> core::Status {
+    const std::vector<core::LaserScan> scans = robot.scan();
+    if (robot.time() - fieldTime >= o.mapRefreshSeconds) {
+      auto f = LikelihoodField::create(mapper.grid(), o.localization.field);
+      if (f) field = std::make_shared<const LikelihoodField>(std::move(*f));
+      fieldTime = robot.time();
+    }
+    bool matched = false;
+    if (field) {
+      ScanMatcher matcher(field, o.localization.matcher);
+      auto m = matcher.match(scans, driver.estimate);
+      if (m && m->inlierShare >= o.localization.minMatchScore &&
+          glm::length(xy(m->pose) - xy(driver.estimate)) <= o.localization.maxMatchCorrection &&
+          std::abs(wrapAngle(m->pose.yaw() - driver.estimate.yaw())) <= o.localization.maxMatchCorrectionYaw) {
+        driver.estimate = planar(m->pose);
+        matched = true;
+      }
+    }
+    for (const core::LaserScan& s : scans)
+      if (core::Status st = mapper.integrate(s, driver.estimate); !st) return st;
+    slamError.add(driver.estimate, robot.truePose(), matched);
+    if (auto t = robot.truePose(); t && spdlog::should_log(spdlog::level::trace))
+      spdlog::trace("slam t={:.1f} est=({:.3f},{:.3f},{:.2f}) true=({:.3f},{:.3f},{:.2f}) matched={}", robot.time(),
+                   driver.estimate.translation().x, driver.estimate.translation().y, driver.estimate.yaw(),
+                   t->translation().x, t->translation().y, t->yaw(), matched);
+    return {};
+  };
+  bool explorationDone = false;
+  while (!explorationDone) {
+    if (progress.cancelled()) break;
+    if (robot.time() - exploreStart > o.explorationTimeLimit) {
+      spdlog::warn("{}: exploration stopped at its time limit ({:.0f} s); mapping what was seen", kFn,
+                   o.explorationTimeLimit);
+      break;
+    }
+    const ClearanceMap clearance(mapper.grid());
+    const auto goal = nearestFrontier(clearance, xy(driver.estimate), o.frontier, unreachable);
+    if (!goal) {
+      explorationDone = true;
+      break;
+    }
+    ++summary.frontierGoals;
+    spdlog::debug("frontier goal {} at ({:.2f}, {:.2f}), {:.1f} m away", summary.frontierGoals, goal->position.x,
+                  goal->position.y, goal->pathLength);
+    // Follow the path for a few seconds at most, then look at the (changed) map again.
+    const double legStart = robot.time();
+    double bestDistance = glm::length(goal->position - xy(driver.estimate));
+    double lastProgress = robot.time();
+    std::size_t wp = 0;
+    bool reached = false;
+    while (wp < goal->path.waypoints.size() && robot.time() - legStart < 8.0 && !progress.cancelled()) {
+      const DriveCommand cmd = followStep(driver.estimate, goal->path.waypoints[wp], follow);
+      if (cmd.arrived) {
+        ++wp;
+        continue;
+      }
+      driver.step(cmd);
+      if (++tick % scanEvery == 0)
+        if (core::Status s = scanStep(); !s) return s.error();
+      const double d = glm::length(goal->position - xy(driver.estimate));
+      if (d < bestDistance - 0.05) {
+        bestDistance = d;
+        lastProgress = robot.time();
+      }
+      if (robot.time() - lastProgress > 6.0) break;  // stuck (bumper, a wall the map did not show yet)
+      progress.set(static_cast<std::size_t>(std::min(robot.time() - exploreStart, o.explorationTimeLimit)));
+    }
+    reached = wp >= goal->path.waypoints.size();
+    // A goal reached has shown what can be seen from there (a frontier left behind it is a gap the
+    // lasers cannot close, e.g. a grazed wall cell); a goal the robot could not get to is skipped too.
+    if (reached || robot.time() - lastProgress > 6.0) unreachable.push_back(goal->position);
+  }
+  if (progress.cancelled()) return core::fail("{}: cancelled during exploration; {} holds no frames", kFn, outDir.string());
+  summary.explorationSeconds = robot.time() - exploreStart;
+  summary.explorationDistance = driver.distance;
+  summary.slam = slamError.stats();
+  progress.end();
+
+  // --- 2. the grid ---
+  const core::OccupancyGrid map = mapper.grid();
+  if (core::Status s = io::writeMapYaml(map, outDir / "grid.yaml"); !s) return s.error();
+  const auto counts = map.counts();
+  spdlog::info("capture 2/4: grid {}x{} cells ({} free, {} occupied) after {:.0f} s, {:.1f} m, {} frontier goals",
+               map.width(), map.height(), counts.free, counts.occupied, summary.explorationSeconds,
+               summary.explorationDistance, summary.frontierGoals);
+
+  // --- 3. route ---
+  core::SilentProgress routeProgress;
+  auto graph = buildRouteGraph(map, o.route, routeProgress);
+  if (!graph) return graph.error();
+  spdlog::debug("route from ({:.3f}, {:.3f})", driver.estimate.translation().x, driver.estimate.translation().y);
+  auto route = planRoute(*graph, map, xy(driver.estimate), o.route);
+  if (!route) return route.error();
+  if (core::Status s = writeRouteJson(*graph, *route, outDir / "route.json"); !s) return s.error();
+  if (core::Status s = io::writePng(drawRoute(map, *graph, *route), outDir / "route.png"); !s) return s.error();
+  const CoverageResult coverage = computeCoverage(map, *route, o.route);
+  summary.routeNodes = route->nodes.size();
+  summary.routeA = graph->count(RouteNodeType::A);
+  summary.routeB = graph->count(RouteNodeType::B);
+  summary.routeC = graph->count(RouteNodeType::C);
+  summary.routeLength = route->length;
+  summary.coverage = coverage.ratio;
+  spdlog::info("capture 3/4: route of {} stops, {:.1f} m (reverse pass included), camera coverage {:.1f} %",
+               route->nodes.size(), route->length, 100.0 * coverage.ratio);
+
+  // --- 4. localise and follow the route, recording ---
+  LocalizerOptions lo = o.localization;
+  lo.filter.seed = o.seed;
+  auto localizer = Localizer::create(map, lo);
+  if (!localizer) return localizer.error();
+  localizer->initialize(driver.estimate, diagonalCovariance(0.05, 0.05, 0.03));
+  (void)localizer->update(robot.odometry(), robot.scan());  // records the odometry origin
+  ErrorTracker locError;
+  const double captureStart = robot.time();
+  const double captureDistanceStart = driver.distance;
+  double lastPanoramaAt = -1e9;  // driver.distance at the last panorama
+  auto takePanorama = [&]() -> core::Status {
+    auto pano = robot.capturePanorama();
+    if (!pano) return pano.error();
+    if (core::Status s = writer.addPanorama(*pano, driver.estimate); !s) return s;
+    lastPanoramaAt = driver.distance;
+    return {};
+  };
+  progress.begin("capture: following the route", route->positions.size());
+  bool stopped = false;
+  tick = 0;
+  for (std::size_t i = 0; i < route->positions.size() && !stopped; ++i) {
+    double lastProgress = robot.time();
+    double best = glm::length(route->positions[i] - xy(driver.estimate));
+    while (true) {
+      if (progress.cancelled() || (o.captureTimeLimit > 0 && robot.time() - captureStart >= o.captureTimeLimit)) {
+        stopped = true;
+        break;
+      }
+      const DriveCommand cmd = followStep(driver.estimate, route->positions[i], follow);
+      if (cmd.arrived) break;
+      driver.step(cmd);
+      ++tick;
+      if (tick % scanEvery == 0) {
+        const std::vector<core::LaserScan> scans = robot.scan();
+        auto est = localizer->update(robot.odometry(), scans);
+        if (!est) return est.error();
+        driver.estimate = planar(est->pose);
+        locError.add(driver.estimate, robot.truePose(), est->scanMatched);
+        for (const core::LaserScan& s : scans)
+          if (core::Status st = writer.addScan(s); !st) return st.error();
+        summary.scans += scans.size();
+      }
+      if (tick % rgbdEvery == 0) {
+        auto frame = robot.captureRgbd();
+        if (!frame) return frame.error();
+        if (core::Status s = writer.addRgbd(*frame, driver.estimate, robot.truePose(), cal.rgbdMount,
+                                            cal.depthUnitsPerMetre);
+            !s)
+          return s.error();
+      }
+      if (driver.distance - lastPanoramaAt >= o.panoramaEveryMetres)
+        if (core::Status s = takePanorama(); !s) return s.error();
+      const double d = glm::length(route->positions[i] - xy(driver.estimate));
+      if (d < best - 0.02) {
+        best = d;
+        lastProgress = robot.time();
+      }
+      if (robot.time() - lastProgress > 15.0) {
+        spdlog::warn("{}: no progress towards route stop {} ({:.2f}, {:.2f}) for 15 s; skipping it", kFn, i,
+                     route->positions[i].x, route->positions[i].y);
+        break;
+      }
+    }
+    if (!stopped && o.panoramaAtNodes && route->nodes[i] >= 0 && driver.distance - lastPanoramaAt > 0.2)
+      if (core::Status s = takePanorama(); !s) return s.error();
+    progress.set(i + 1);
+  }
+  summary.completed = !stopped;
+  summary.captureSeconds = robot.time() - captureStart;
+  summary.capturedDistance = driver.distance - captureDistanceStart;
+  summary.localization = locError.stats();
+  summary.rgbdFrames = writer.rgbdFrames();
+  summary.panoramas = writer.panoramas();
+  summary.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+  if (core::Status s = writeManifest(outDir, o, summary); !s) return s.error();
+  progress.end();
+  spdlog::info("capture 4/4: {} RGB-D frames, {} panoramas, {:.1f} m in {:.0f} s{}", summary.rgbdFrames,
+               summary.panoramas, summary.capturedDistance, summary.captureSeconds,
+               summary.completed ? "" : " (stopped early)");
+  return summary;
+}
+
+}  // namespace bsvr::mapping

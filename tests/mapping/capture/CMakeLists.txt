@@ -1,0 +1,3 @@
+bsvr_test(NAME mapping_capture_tests
+  SOURCES NavigationTest.cpp CaptureSessionTest.cpp
+  LIBS bsvr_mapping_capture bsvr_io)
