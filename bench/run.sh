@@ -47,3 +47,9 @@ for n in (1000000, 5000000):
         if a and b:
             print(f"  {label} {name:<52} {a / b:6.2f}x")
 PY
+
+# Issue 3: route generation and the simulated robot's sensor rates (no display needed).
+if [[ -x "$build/bench/bench_route_capture" ]]; then
+  echo
+  "$build/bench/bench_route_capture" "${@:2}"
+fi
