@@ -12,6 +12,8 @@
 #include "bsvr/core/Log.h"
 #include "bsvr/core/Progress.h"
 #include "bsvr/io/Image.h"
+#include "bsvr/mapping/route/Route.h"
+#include "bsvr/mapping/route/RouteImage.h"
 #include "bsvr/render/Context.h"
 #include "bsvr/render/Renderer.h"
 
@@ -155,8 +157,20 @@ int runDemo(const DemoArgs& args) {
   const fs::path gridPng = overviewDir / "grid.png";
   if (core::Status s = io::writePng(gridImage(generated->grid), gridPng); !s) return error(s.message());
   spdlog::info("  {}", gridPng.string());
+
+  // The paper's data-collection route on the ideal grid (figures 3-5), as `bsvr route` draws it.
+  mapping::RouteOptions routeOptions;
+  core::SilentProgress routeProgress;
+  auto graph = mapping::buildRouteGraph(generated->grid, routeOptions, routeProgress);
+  if (!graph) return error(graph.message());
+  auto route = mapping::planRoute(*graph, generated->grid, std::nullopt, routeOptions);
+  if (!route) return error(route.message());
+  const fs::path routePng = overviewDir / "route.png";
+  if (core::Status s = io::writePng(mapping::drawRoute(generated->grid, *graph, *route), routePng); !s)
+    return error(s.message());
+  spdlog::info("  {} ({} stops, {:.0f} m with the reverse pass)", routePng.string(), route->nodes.size(), route->length);
   std::printf("bsvr demo: done. Ground truth in %s, %zu overview images in %s\n", buildingDir.string().c_str(),
-              views.size() + 1, overviewDir.string().c_str());
+              views.size() + 2, overviewDir.string().c_str());
   return 0;
 }
 

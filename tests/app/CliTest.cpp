@@ -161,7 +161,7 @@ TEST(Cli, DemoWritesGroundTruthAndOverviews) {
   const CmdResult d = run("demo --out \"" + dir.string() + "\" --size 320x240");
   ASSERT_EQ(d.code, 0) << d.output;
   for (const char* f : {"building/truth.glb", "building/grid.yaml", "building/markers.json", "building/models/chair.glb",
-                        "overview/top.png", "overview/bird.png", "overview/grid.png"})
+                        "overview/top.png", "overview/bird.png", "overview/grid.png", "overview/route.png"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   int rooms = 0;
   for (const auto& e : fs::directory_iterator(dir / "overview"))
