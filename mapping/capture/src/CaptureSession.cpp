@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <memory>
 
 #include "bsvr/core/Log.h"
@@ -141,40 +142,65 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   // --- 1. exploration with online mapping ---
   spdlog::info("capture 1/4: exploring (frontiers, online mapping)");
   GridMapper mapper(o.mapping);  // (exhausted goals are kept in `unreachable` below)
-  for (const core::LaserScan& s : robot.scan())
-    if (core::Status st = mapper.integrate(s, driver.estimate); !st) return st.error();
+  GridMapper matchMapper(o.slam.matchMapping);
+  auto matchGrid = [&]() {
+    core::OccupancyGrid g = matchMapper.grid();
+    g.occupiedThresh = o.slam.matchOccupiedThresh;
+    return g;
+  };
+  auto integrate = [&](const std::vector<core::LaserScan>& scans, const core::Pose& pose) -> core::Status {
+    for (const core::LaserScan& s : scans) {
+      if (core::Status st = mapper.integrate(s, pose); !st) return st;
+      if (core::Status st = matchMapper.integrate(s, pose); !st) return st;
+    }
+    return {};
+  };
+  // The first scans are taken standing still: several of them make the first walls sharp.
+  core::Pose lastIntegrated = driver.estimate;
+  for (int k = 0; k < 3; ++k)
+    if (core::Status st = integrate(robot.scan(), driver.estimate); !st) return st.error();
   ErrorTracker slamError;
   std::shared_ptr<const LikelihoodField> field;
   double fieldTime = -1e9;
   const double exploreStart = robot.time();
+  double lastMatchTime = robot.time();
   std::vector<glm::dvec2> unreachable;
   long tick = 0;
+  ScanMatcherOptions slamMatcher = o.localization.matcher;
+  slamMatcher.minInlierShare = o.slam.minInlierShare;
+  slamMatcher.minInliers = o.slam.minInliers;
   progress.begin("capture: exploring", static_cast<std::size_t>(o.explorationTimeLimit));
   auto scanStep = [&]() -> core::Status {
     const std::vector<core::LaserScan> scans = robot.scan();
     if (robot.time() - fieldTime >= o.mapRefreshSeconds) {
-      auto f = LikelihoodField::create(mapper.grid(), o.localization.field);
+      auto f = LikelihoodField::create(matchGrid(), o.localization.field);
       if (f) field = std::make_shared<const LikelihoodField>(std::move(*f));
       fieldTime = robot.time();
     }
     bool matched = false;
+    double matchShare = 0.0;
     if (field) {
-      ScanMatcher matcher(field, o.localization.matcher);
+      ScanMatcher matcher(field, slamMatcher);
       auto m = matcher.match(scans, driver.estimate);
-      if (m && m->inlierShare >= o.localization.minMatchScore &&
-          glm::length(xy(m->pose) - xy(driver.estimate)) <= o.localization.maxMatchCorrection &&
+      if (m) matchShare = m->inlierShare;
+      if (m && glm::length(xy(m->pose) - xy(driver.estimate)) <= o.localization.maxMatchCorrection &&
           std::abs(wrapAngle(m->pose.yaw() - driver.estimate.yaw())) <= o.localization.maxMatchCorrectionYaw) {
         driver.estimate = planar(m->pose);
         matched = true;
+        lastMatchTime = robot.time();
       }
     }
-    for (const core::LaserScan& s : scans)
-      if (core::Status st = mapper.integrate(s, driver.estimate); !st) return st;
+    const bool moved = glm::length(xy(driver.estimate) - xy(lastIntegrated)) >= o.slam.integrateDistance ||
+                       std::abs(wrapAngle(driver.estimate.yaw() - lastIntegrated.yaw())) >= o.slam.integrateYaw;
+    if (moved && (matched || robot.time() - lastMatchTime > o.slam.maxUnmatchedSeconds)) {
+      if (core::Status st = integrate(scans, driver.estimate); !st) return st;
+      lastIntegrated = driver.estimate;
+    }
     slamError.add(driver.estimate, robot.truePose(), matched);
     if (auto t = robot.truePose(); t && spdlog::should_log(spdlog::level::trace))
-      spdlog::trace("slam t={:.1f} est=({:.3f},{:.3f},{:.2f}) true=({:.3f},{:.3f},{:.2f}) matched={}", robot.time(),
+      spdlog::trace("slam t={:.1f} est=({:.3f},{:.3f},{:.4f}) true=({:.3f},{:.3f},{:.4f}) matched={} inliers={:.2f}", robot.time(),
                    driver.estimate.translation().x, driver.estimate.translation().y, driver.estimate.yaw(),
-                   t->translation().x, t->translation().y, t->yaw(), matched);
+                   t->translation().x, t->translation().y, t->yaw(), matched, matchShare);
     return {};
   };
   bool explorationDone = false;
@@ -192,16 +218,43 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
       break;
     }
     ++summary.frontierGoals;
-    spdlog::debug("frontier goal {} at ({:.2f}, {:.2f}), {:.1f} m away", summary.frontierGoals, goal->position.x,
-                  goal->position.y, goal->pathLength);
-    // Follow the path for a few seconds at most, then look at the (changed) map again.
-    const double legStart = robot.time();
+    spdlog::debug("frontier goal {} at ({:.2f}, {:.2f}), {:.1f} m away, {} frontier cells", summary.frontierGoals,
+                  goal->position.x, goal->position.y, goal->pathLength, goal->frontierCells);
+    // Drive to the goal, re-planning on the grown map now and then, until it is reached, its frontier
+    // has been seen from the way there (then the next goal is chosen without driving on), or the
+    // robot makes no progress.
+    PathPlan path = goal->path;
+    double legStart = robot.time(), lastCheck = robot.time();
     double bestDistance = glm::length(goal->position - xy(driver.estimate));
     double lastProgress = robot.time();
     std::size_t wp = 0;
-    bool reached = false;
-    while (wp < goal->path.waypoints.size() && robot.time() - legStart < 8.0 && !progress.cancelled()) {
-      const DriveCommand cmd = followStep(driver.estimate, goal->path.waypoints[wp], follow);
+    bool reached = false, blocked = false;
+    const double lookRadius = o.frontier.viewRadius + 0.3;
+    const std::size_t frontierAtStart = frontierCellsNear(mapper.grid(), goal->position, lookRadius);
+    while (!progress.cancelled() && robot.time() - exploreStart <= o.explorationTimeLimit) {
+      if (wp >= path.waypoints.size()) {
+        reached = true;
+        break;
+      }
+      if (robot.time() - lastCheck >= 1.0) {
+        lastCheck = robot.time();
+        if (frontierCellsNear(mapper.grid(), goal->position, lookRadius) <= frontierAtStart / 5) break;  // seen
+        if (robot.time() - legStart >= 5.0) {  // the map has grown: the way may have changed
+          legStart = robot.time();
+          const ClearanceMap now(mapper.grid());
+          auto replanned = planPath(now, xy(driver.estimate), goal->position, o.frontier.clearance);
+          if (!replanned) {
+            if (now.at(goal->position) < o.frontier.clearance) {
+              blocked = true;  // the goal turned out to be too close to something
+              break;
+            }
+          } else {
+            path = std::move(*replanned);
+            wp = 0;
+          }
+        }
+      }
+      const DriveCommand cmd = followStep(driver.estimate, path.waypoints[wp], follow);
       if (cmd.arrived) {
         ++wp;
         continue;
@@ -214,13 +267,15 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
         bestDistance = d;
         lastProgress = robot.time();
       }
-      if (robot.time() - lastProgress > 6.0) break;  // stuck (bumper, a wall the map did not show yet)
+      if (robot.time() - lastProgress > 6.0) {  // stuck (bumper, a wall the map did not show yet)
+        blocked = true;
+        break;
+      }
       progress.set(static_cast<std::size_t>(std::min(robot.time() - exploreStart, o.explorationTimeLimit)));
     }
-    reached = wp >= goal->path.waypoints.size();
-    // A goal reached has shown what can be seen from there (a frontier left behind it is a gap the
+    // A goal reached has shown what can be seen from there (a frontier left near it is a gap the
     // lasers cannot close, e.g. a grazed wall cell); a goal the robot could not get to is skipped too.
-    if (reached || robot.time() - lastProgress > 6.0) unreachable.push_back(goal->position);
+    if (reached || blocked) unreachable.push_back(goal->position);
   }
   if (progress.cancelled()) return core::fail("{}: cancelled during exploration; {} holds no frames", kFn, outDir.string());
   summary.explorationSeconds = robot.time() - exploreStart;
@@ -241,7 +296,28 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   auto graph = buildRouteGraph(map, o.route, routeProgress);
   if (!graph) return graph.error();
   spdlog::debug("route from ({:.3f}, {:.3f})", driver.estimate.translation().x, driver.estimate.translation().y);
-  auto route = planRoute(*graph, map, xy(driver.estimate), o.route);
+  // Exploration may end nearer a wall than the route's robot radius (the follower's tolerance); the
+  // route then starts from the nearest spot with room, which the follower drives to first.
+  glm::dvec2 routeStart = xy(driver.estimate);
+  {
+    const ClearanceMap room(map);
+    const double need = o.route.robotRadius + 0.05;
+    int cx, cy;
+    if (room.at(routeStart) < need && map.worldToCell(routeStart, cx, cy)) {
+      const int r = static_cast<int>(std::ceil(1.0 / map.resolution()));
+      double best = std::numeric_limits<double>::infinity();
+      for (int y = cy - r; y <= cy + r; ++y)
+        for (int x = cx - r; x <= cx + r; ++x) {
+          if (!map.contains(x, y) || room.at(x, y) < need) continue;
+          const double d = glm::length(map.cellCentre(x, y) - xy(driver.estimate));
+          if (d < best) {
+            best = d;
+            routeStart = map.cellCentre(x, y);
+          }
+        }
+    }
+  }
+  auto route = planRoute(*graph, map, routeStart, o.route);
   if (!route) return route.error();
   if (core::Status s = writeRouteJson(*graph, *route, outDir / "route.json"); !s) return s.error();
   if (core::Status s = io::writePng(drawRoute(map, *graph, *route), outDir / "route.png"); !s) return s.error();
@@ -258,7 +334,8 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   // --- 4. localise and follow the route, recording ---
   LocalizerOptions lo = o.localization;
   lo.filter.seed = o.seed;
-  auto localizer = Localizer::create(map, lo);
+  // Localised against the sharp matching map (same frame and extent rules as the written grid).
+  auto localizer = Localizer::create(matchGrid(), lo);
   if (!localizer) return localizer.error();
   localizer->initialize(driver.estimate, diagonalCovariance(0.05, 0.05, 0.03));
   (void)localizer->update(robot.odometry(), robot.scan());  // records the odometry origin

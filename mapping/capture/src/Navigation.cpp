@@ -264,25 +264,49 @@ std::optional<FrontierGoal> nearestFrontier(const ClearanceMap& map, const glm::
   }
   const Search s = dijkstra(map, rx, ry, o.clearance);
   int bestCell = -1;
-  float bestDist = kInf;
+  double bestCost = std::numeric_limits<double>::infinity();
+  const double skipRadius = std::max(o.viewRadius, o.visitedRadius);
   for (int c = 0; c < w * h; ++c) {
-    if (goalCluster[c] < 0 || s.dist[c] == kInf || s.dist[c] >= bestDist) continue;
+    if (goalCluster[c] < 0 || s.dist[c] == kInf) continue;
+    const double gain =
+        o.gainPerMetre * std::min(o.maxGainMetres, static_cast<double>(clusterSize[goalCluster[c]]) * g.resolution());
+    const double cost = s.dist[c] - gain;
+    if (cost >= bestCost) continue;
     const glm::dvec2 p = g.cellCentre(c % w, c / w);
     if (glm::length(p - robot) < o.minGoalDistance) continue;
     bool skip = false;
     for (const glm::dvec2& u : unreachableGoals)
-      if (glm::length(u - p) < o.viewRadius) skip = true;
+      if (glm::length(u - p) < skipRadius) skip = true;
     if (skip) continue;
-    bestDist = s.dist[c];
+    bestCost = cost;
     bestCell = c;
   }
   if (bestCell < 0) return std::nullopt;
   FrontierGoal goal;
   goal.position = g.cellCentre(bestCell % w, bestCell / w);
   goal.frontierCells = clusterSize[goalCluster[bestCell]];
-  goal.pathLength = bestDist;
+  goal.pathLength = s.dist[bestCell];
   goal.path = tracePath(map, s, bestCell, robot, o.clearance);
   return goal;
+}
+
+std::size_t frontierCellsNear(const core::OccupancyGrid& g, const glm::dvec2& point, double radius) {
+  int cx, cy;
+  if (g.empty() || !g.worldToCell(point, cx, cy)) return 0;
+  const int r = static_cast<int>(std::ceil(radius / g.resolution()));
+  std::size_t n = 0;
+  for (int y = cy - r; y <= cy + r; ++y)
+    for (int x = cx - r; x <= cx + r; ++x) {
+      if (!g.contains(x, y) || glm::length(g.cellCentre(x, y) - point) > radius) continue;
+      if (g.state(x, y) != core::CellState::Free) continue;
+      const int nx[4] = {x + 1, x - 1, x, x}, ny[4] = {y, y, y + 1, y - 1};
+      for (int k = 0; k < 4; ++k)
+        if (g.contains(nx[k], ny[k]) && g.state(nx[k], ny[k]) == core::CellState::Unknown) {
+          ++n;
+          break;
+        }
+    }
+  return n;
 }
 
 DriveCommand followStep(const core::Pose& pose, const glm::dvec2& target, const FollowerOptions& o) {

@@ -1,7 +1,14 @@
 // mapping/capture: the ARC's whole data-collection job on any core::RobotPlatform (paper, III and
 // IV.A-C), as one call:
 //   1. explore: frontier exploration with online grid mapping — each scan pair is aligned to the map
-//      built so far (odometry prediction + scan matching) and then integrated (a Hector-style SLAM);
+//      built so far (odometry prediction + scan matching) and then integrated (a Hector-style SLAM).
+//      Two maps are built from the same poses: the navigation map (walls kept closed, see
+//      defaultCaptureMapping()) that is written and planned on, and a sharp matching map (every
+//      crossed cell is freed, so noisy endpoints in front of a wall are voted away and walls stay one
+//      or two cells thick) that the scan matcher and the localiser align against. A thick wall would
+//      leave the matcher indifferent to a shift within its thickness, and the matcher pulls endpoints
+//      to wall-cell centres, so a coarse matching grid biases every match by up to half a cell (at 5 cm,
+//      ~0.3 deg of yaw against walls 4 m away) — that is how the map drifted; the matching map is finer;
 //   2. the final occupancy grid is written (grid.pgm + grid.yaml);
 //   3. localisation on that grid (Monte-Carlo filter + scan matcher) from the pose where exploration
 //      ended;
@@ -35,11 +42,37 @@ inline GridMapperOptions defaultCaptureMapping() {
   return m;
 }
 
+// Online mapping while exploring.
+inline GridMapperOptions defaultMatchMapping() {
+  GridMapperOptions m;
+  m.resolution = 0.02;  // the matcher's quantisation bias is up to half a cell
+  return m;
+}
+
+struct SlamOptions {
+  // The matching map: GridMapper options and the occupancy probability a cell needs to count as a
+  // wall for the matcher (only cells whose hits clearly outweigh the beams through them).
+  GridMapperOptions matchMapping = defaultMatchMapping();  // freeStopShort 0: every crossed cell is freed
+  double matchOccupiedThresh = 0.8;
+  // A match is accepted when at least this share (and count) of the endpoints lie near a known wall;
+  // new space seen through a door lowers the share, so it is lower than the localiser's.
+  double minInlierShare = 0.35;
+  int minInliers = 150;
+  // Scans are integrated only after an accepted match, and only once the robot has moved or turned
+  // this much since the last integrated one (repeated scans from one pose would reinforce its error).
+  double integrateDistance = 0.05;                 // metres
+  double integrateYaw = 2.0 * 3.14159265358979 / 180.0;  // radians
+  // After this long without an accepted match scans are integrated at the odometry pose anyway, so
+  // that exploration can go on where the map has too little to match against.
+  double maxUnmatchedSeconds = 3.0;
+};
+
 struct CaptureOptions {
   std::uint64_t seed = 1;           // the localiser's particle filter
   core::Pose initialPose;           // robot base pose at the start, in the map frame
   GridMapperOptions mapping = defaultCaptureMapping();
-  LocalizerOptions localization;
+  LocalizerOptions localization;   // its field also drives the exploration matcher
+  SlamOptions slam;
   RouteOptions route;
   FrontierOptions frontier;
   FollowerOptions follower;         // speed limits are also clamped to the platform's calibration

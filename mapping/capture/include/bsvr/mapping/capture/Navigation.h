@@ -1,8 +1,9 @@
 // mapping/capture: how the capture robot gets around on its own grid — a clearance map (distance to
 // the nearest occupied or unknown cell), shortest paths over cells with enough clearance (8-connected
 // Dijkstra, then shortcut to straight segments that keep the clearance), frontier goals for
-// exploration (the nearest reachable spot from which unknown space can be seen), and a
-// turn-then-drive path follower under the platform's speed limits.
+// exploration (the reachable spot from which unknown space can be seen at the least path cost, a
+// larger frontier counting as a shorter way), and a turn-then-drive path follower under the
+// platform's speed limits.
 #pragma once
 #include <glm/vec2.hpp>
 
@@ -54,12 +55,23 @@ struct FrontierOptions {
   double viewRadius = 0.6;     // a goal is a traversable cell this close to a frontier cell
   std::size_t minClusterCells = 8;  // smaller frontier clusters are noise
   double minGoalDistance = 0.3;     // goals closer than this to the robot are skipped
+  // Information gain: a goal's cost is its path length minus gainPerMetre x the length of the
+  // frontier cluster it looks at (capped at maxGainMetres), so a wide opening is worth a slightly
+  // longer way than a sliver along a wall; nearby goals still come first (no back and forth).
+  double gainPerMetre = 0.3;
+  double maxGainMetres = 2.0;
+  // Candidate spots within this distance of an unreachable (or already visited) goal are skipped.
+  double visitedRadius = 1.0;
 };
 
-// The nearest (by path length) goal from which an unexplored frontier can be seen; empty when
-// exploration is complete (no reachable frontier cluster of useful size remains).
+// The cheapest goal (path length less the gain above) from which an unexplored frontier can be
+// seen; empty when exploration is complete (no reachable frontier cluster of useful size remains).
 std::optional<FrontierGoal> nearestFrontier(const ClearanceMap& map, const glm::dvec2& robot, const FrontierOptions& options,
                                             const std::vector<glm::dvec2>& unreachableGoals = {});
+
+// Frontier cells (Free with an Unknown 4-neighbour) within `radius` of `point`: exploration keeps a
+// goal only while it still has something to show.
+std::size_t frontierCellsNear(const core::OccupancyGrid& grid, const glm::dvec2& point, double radius);
 
 struct FollowerOptions {
   double maxSpeed = 0.3;       // m/s
