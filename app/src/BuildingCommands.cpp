@@ -21,10 +21,6 @@ namespace bsvr::app {
 namespace fs = std::filesystem;
 
 namespace {
-int error(const std::string& message) {
-  std::fprintf(stderr, "%s\n", message.c_str());
-  return 1;
-}
 
 core::Result<building::GeneratedBuilding> generateBuilding(const fs::path& description, const fs::path& out,
                                                            const building::GenerateOptions& options) {

@@ -20,12 +20,6 @@
 namespace bsvr::app {
 namespace fs = std::filesystem;
 
-namespace {
-int error(const std::string& message) {
-  std::fprintf(stderr, "%s\n", message.c_str());
-  return 1;
-}
-}  // namespace
 
 int runCapture(const CaptureArgs& args) {
   sim::SimOptions simOptions;

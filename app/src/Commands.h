@@ -5,11 +5,18 @@
 #include <glm/vec3.hpp>
 
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <string>
 
 namespace bsvr::app {
+
+// Prints the one-line message on stderr and returns exit code 1 (bad input or failed work).
+inline int error(const std::string& message) {
+  std::fprintf(stderr, "%s\n", message.c_str());
+  return 1;
+}
 
 struct GenerateArgs {
   std::filesystem::path description;

@@ -15,10 +15,6 @@
 namespace bsvr::app {
 
 namespace {
-int error(const std::string& message) {
-  std::fprintf(stderr, "%s\n", message.c_str());
-  return 1;
-}
 
 // Near/far planes that bracket the scene from wherever the eye is.
 void fitClipPlanes(render::Camera& camera, const SceneContent& scene) {
