@@ -173,7 +173,9 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   auto scanStep = [&]() -> core::Status {
     const std::vector<core::LaserScan> scans = robot.scan();
     if (robot.time() - fieldTime >= o.mapRefreshSeconds) {
-      auto f = LikelihoodField::create(matchGrid(), o.localization.field);
+      auto f = o.slam.matchMapping.trackHitMeans
+                   ? LikelihoodField::create(matchGrid(), matchMapper.hitMeans(), o.localization.field)
+                   : LikelihoodField::create(matchGrid(), o.localization.field);
       if (f) field = std::make_shared<const LikelihoodField>(std::move(*f));
       fieldTime = robot.time();
     }
@@ -335,7 +337,8 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   LocalizerOptions lo = o.localization;
   lo.filter.seed = o.seed;
   // Localised against the sharp matching map (same frame and extent rules as the written grid).
-  auto localizer = Localizer::create(matchGrid(), lo);
+  auto localizer = o.slam.matchMapping.trackHitMeans ? Localizer::create(matchGrid(), matchMapper.hitMeans(), lo)
+                                                     : Localizer::create(matchGrid(), lo);
   if (!localizer) return localizer.error();
   localizer->initialize(driver.estimate, diagonalCovariance(0.05, 0.05, 0.03));
   (void)localizer->update(robot.odometry(), robot.scan());  // records the odometry origin

@@ -42,7 +42,14 @@ GridMapper::GridMapper(const GridMapperOptions& options) : m_options(options) {
     const int w = static_cast<int>(std::ceil((b.max.x - b.min.x) / options.resolution - 1e-9));
     const int h = static_cast<int>(std::ceil((b.max.y - b.min.y) / options.resolution - 1e-9));
     m_grid = core::OccupancyGrid(w, h, options.resolution, core::Pose::fromXYYaw(b.min.x, b.min.y, 0.0));
+    resetHitMeans();
   }
+}
+
+void GridMapper::resetHitMeans() {
+  if (!m_options.trackHitMeans) return;
+  const std::size_t n = static_cast<std::size_t>(m_grid.width()) * m_grid.height();
+  m_hitMean.assign(n, glm::vec3(0.0f));
 }
 
 core::Status GridMapper::ensureContains(const glm::dvec2& lo, const glm::dvec2& hi) {
@@ -59,6 +66,7 @@ core::Status GridMapper::ensureContains(const glm::dvec2& lo, const glm::dvec2& 
       return core::fail("mapping::GridMapper::integrate(): scan spans {:.1f} m, beyond maxExtent {:.1f} m", 2.0 * half,
                         m_options.maxExtent);
     m_grid = core::OccupancyGrid(n, n, res, core::Pose::fromXYYaw(ox, oy, 0.0));
+    resetHitMeans();
     return {};
   }
   const double ox = m_grid.origin().translation().x, oy = m_grid.origin().translation().y;
@@ -81,6 +89,12 @@ core::Status GridMapper::ensureContains(const glm::dvec2& lo, const glm::dvec2& 
   grown.freeThresh = m_grid.freeThresh;
   for (int y = 0; y < m_grid.height(); ++y)
     for (int x = 0; x < m_grid.width(); ++x) grown.setLogOdds(x + addLeft, y + addBottom, m_grid.logOdds(x, y));
+  if (m_options.trackHitMeans) {
+    std::vector<glm::vec3> mean(static_cast<std::size_t>(w) * h, glm::vec3(0.0f));
+    for (int y = 0; y < m_grid.height(); ++y)
+      for (int x = 0; x < m_grid.width(); ++x) mean[grown.index(x + addLeft, y + addBottom)] = m_hitMean[m_grid.index(x, y)];
+    m_hitMean = std::move(mean);
+  }
   m_grid = std::move(grown);
   return {};
 }
@@ -174,7 +188,19 @@ void GridMapper::traceBeam(const glm::dvec2& from, const glm::dvec2& to, bool hi
       }
     }
   }
-  if (hit && endInside && m_grid.contains(endX, endY)) m_grid.addLogOdds(endX, endY, lOcc, lMin, lMax);
+  if (hit && endInside && m_grid.contains(endX, endY)) {
+    m_grid.addLogOdds(endX, endY, lOcc, lMin, lMax);
+    if (m_options.trackHitMeans) {
+      const std::size_t i = m_grid.index(endX, endY);
+      const glm::vec2 offset(static_cast<float>(std::clamp(bx - endX, 0.0, 0.999999)),
+                             static_cast<float>(std::clamp(by - endY, 0.0, 0.999999)));
+      glm::vec3& m = m_hitMean[i];
+      if (m.z < static_cast<float>(std::max(1, m_options.hitMeanWindow))) m.z += 1.0f;
+      const glm::vec2 mean = glm::vec2(m) + (offset - glm::vec2(m)) / m.z;
+      m.x = mean.x;
+      m.y = mean.y;
+    }
+  }
 }
 
 }  // namespace bsvr::mapping

@@ -4,11 +4,28 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+
+#include <glm/vec2.hpp>
 
 namespace bsvr::mapping {
 
 core::Result<LikelihoodField> LikelihoodField::create(const core::OccupancyGrid& grid,
                                                       const LikelihoodFieldOptions& options) {
+  return build(grid, nullptr, options);
+}
+
+core::Result<LikelihoodField> LikelihoodField::create(const core::OccupancyGrid& grid, const CellHitMeans& hitMeans,
+                                                      const LikelihoodFieldOptions& options) {
+  const std::size_t cells = static_cast<std::size_t>(grid.width()) * grid.height();
+  if (hitMeans.size() != cells)
+    return core::fail("mapping::LikelihoodField::create(): {} hit means for a {} x {} grid ({} cells)", hitMeans.size(),
+                      grid.width(), grid.height(), cells);
+  return build(grid, &hitMeans, options);
+}
+
+core::Result<LikelihoodField> LikelihoodField::build(const core::OccupancyGrid& grid, const CellHitMeans* hitMeans,
+                                                     const LikelihoodFieldOptions& options) {
   if (grid.empty() || grid.width() == 0 || grid.height() == 0)
     return core::fail("mapping::LikelihoodField::create(): the grid is empty");
   if (!(options.sigmaHit > 0.0) || !(options.maxDistance > 0.0) || !(options.randomRange > 0.0) ||
@@ -66,7 +83,115 @@ core::Result<LikelihoodField> LikelihoodField::create(const core::OccupancyGrid&
   f.m_sin = std::sin(yaw);
   f.m_ox = grid.origin().translation().x;
   f.m_oy = grid.origin().translation().y;
+  if (hitMeans) {
+    // Nearest wall cell of every cell: the labelled (5x5-mask) transform gives each wall pixel its own
+    // label and every pixel the label of its nearest wall pixel.
+    cv::Mat approx, labels;
+    try {
+      cv::distanceTransform(src, approx, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+    } catch (const cv::Exception& e) {
+      return core::fail("mapping::LikelihoodField::create(): labelled distance transform failed: {}", e.what());
+    }
+    std::vector<std::int32_t> labelToWall;
+    std::vector<glm::ivec2> wallXY;
+    for (int y = 0; y < h; ++y) {
+      const auto* row = src.ptr<std::uint8_t>(y);
+      const auto* lab = labels.ptr<std::int32_t>(y);
+      for (int x = 0; x < w; ++x) {
+        if (row[x] != 0) continue;
+        const auto k = static_cast<std::int32_t>(wallXY.size());
+        wallXY.emplace_back(x, y);
+        if (lab[x] >= static_cast<std::int32_t>(labelToWall.size())) labelToWall.resize(lab[x] + 1, -1);
+        labelToWall[lab[x]] = k;
+      }
+    }
+    f.m_nearestWall.resize(n, -1);
+    for (int y = 0; y < h; ++y) {
+      const auto* lab = labels.ptr<std::int32_t>(y);
+      for (int x = 0; x < w; ++x) {
+        const std::int32_t l = lab[x];
+        f.m_nearestWall[grid.index(x, y)] =
+            l >= 0 && l < static_cast<std::int32_t>(labelToWall.size()) ? labelToWall[l] : -1;
+      }
+    }
+    // Point and normal of each wall cell: the hit-weighted mean and principal axes of the mean hits
+    // around it (cell units). A line-like neighbourhood (the smaller eigenvalue well below the
+    // larger) gives the normal; a corner or a lone cell keeps its own mean (or centre) without one.
+    const int r = std::max(1, static_cast<int>(std::ceil(options.wallFitRadius / res - 1e-9)));
+    const double r2 = (options.wallFitRadius / res) * (options.wallFitRadius / res);
+    f.m_wallPoint.resize(wallXY.size());
+    f.m_wallNormal.assign(wallXY.size(), glm::dvec2(0.0));
+    auto toWorld = [&](double u, double v) {
+      const double gx = u * res, gy = v * res;
+      return glm::dvec2(f.m_ox + f.m_cos * gx - f.m_sin * gy, f.m_oy + f.m_sin * gx + f.m_cos * gy);
+    };
+    for (std::size_t k = 0; k < wallXY.size(); ++k) {
+      const glm::ivec2 c = wallXY[k];
+      const glm::vec3 own = (*hitMeans)[grid.index(c.x, c.y)];
+      const glm::dvec2 ownPoint = own.z > 0.0f ? glm::dvec2(c.x + own.x, c.y + own.y) : glm::dvec2(c.x + 0.5, c.y + 0.5);
+      f.m_wallPoint[k] = toWorld(ownPoint.x, ownPoint.y);
+      glm::dvec2 sum(0.0);
+      double sxx = 0, sxy = 0, syy = 0, wsum = 0;
+      int cells = 0;
+      for (int y = std::max(0, c.y - r); y <= std::min(h - 1, c.y + r); ++y)
+        for (int x = std::max(0, c.x - r); x <= std::min(w - 1, c.x + r); ++x) {
+          const glm::vec3 m = (*hitMeans)[grid.index(x, y)];
+          if (!(m.z > 0.0f)) continue;
+          const glm::dvec2 p(x + m.x - ownPoint.x, y + m.y - ownPoint.y);
+          if (p.x * p.x + p.y * p.y > r2) continue;
+          const double wt = m.z;
+          sum += wt * p;
+          sxx += wt * p.x * p.x;
+          sxy += wt * p.x * p.y;
+          syy += wt * p.y * p.y;
+          wsum += wt;
+          ++cells;
+        }
+      if (cells < 3 || !(wsum > 0.0)) continue;
+      const glm::dvec2 mean = sum / wsum;
+      const double a = sxx / wsum - mean.x * mean.x, b = sxy / wsum - mean.x * mean.y, d = syy / wsum - mean.y * mean.y;
+      const double disc = std::sqrt(std::max(0.0, 0.25 * (a - d) * (a - d) + b * b));
+      const double lMax = 0.5 * (a + d) + disc, lMin = 0.5 * (a + d) - disc;
+      if (!(lMax > 0.0) || lMin > 0.5 * lMax) continue;
+      // Eigenvector of lMin.
+      const glm::dvec2 nrm = std::abs(b) > 1e-12 ? glm::dvec2(b, lMin - a) : (a < d ? glm::dvec2(1, 0) : glm::dvec2(0, 1));
+      const double len = std::hypot(nrm.x, nrm.y);
+      if (!(len > 0.0)) continue;
+      const glm::dvec2 gn = nrm / len;  // grid frame; rotate to the world
+      f.m_wallNormal[k] = glm::dvec2(f.m_cos * gn.x - f.m_sin * gn.y, f.m_sin * gn.x + f.m_cos * gn.y);
+      f.m_wallPoint[k] = toWorld(ownPoint.x + mean.x, ownPoint.y + mean.y);
+    }
+  }
   return f;
+}
+
+double LikelihoodField::wallDistance(const glm::dvec2& world, glm::dvec2* gradient, double* pointDistance) const {
+  if (m_nearestWall.empty()) {
+    const double d = interpolatedDistance(world, gradient);
+    if (pointDistance) *pointDistance = d;
+    return d;
+  }
+  const double dx = world.x - m_ox, dy = world.y - m_oy;
+  const double r = m_grid.resolution();
+  const int x = static_cast<int>(std::floor((m_cos * dx + m_sin * dy) / r));
+  const int y = static_cast<int>(std::floor((-m_sin * dx + m_cos * dy) / r));
+  const std::int32_t k = m_grid.contains(x, y) ? m_nearestWall[m_grid.index(x, y)] : -1;
+  if (k < 0) {
+    if (gradient) *gradient = glm::dvec2(0.0);
+    if (pointDistance) *pointDistance = m_options.maxDistance;
+    return m_options.maxDistance;
+  }
+  const glm::dvec2 diff = world - m_wallPoint[k];
+  const double e = std::hypot(diff.x, diff.y);
+  if (pointDistance) *pointDistance = e;
+  const glm::dvec2 n = m_wallNormal[k];
+  if (n.x != 0.0 || n.y != 0.0) {
+    const double s = n.x * diff.x + n.y * diff.y;
+    if (gradient) *gradient = s >= 0.0 ? n : -n;
+    return std::abs(s);
+  }
+  if (gradient) *gradient = e > 1e-12 ? diff / e : glm::dvec2(0.0);
+  return e;
 }
 
 double LikelihoodField::distance(const glm::dvec2& world) const {

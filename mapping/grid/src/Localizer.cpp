@@ -7,9 +7,20 @@ namespace bsvr::mapping {
 core::Result<Localizer> Localizer::create(const core::OccupancyGrid& map, const LocalizerOptions& options) {
   auto field = LikelihoodField::create(map, options.field);
   if (!field) return core::fail("mapping::Localizer::create(): {}", field.message());
+  return assemble(std::move(field).value(), options);
+}
+
+core::Result<Localizer> Localizer::create(const core::OccupancyGrid& map, const CellHitMeans& hitMeans,
+                                          const LocalizerOptions& options) {
+  auto field = LikelihoodField::create(map, hitMeans, options.field);
+  if (!field) return core::fail("mapping::Localizer::create(): {}", field.message());
+  return assemble(std::move(field).value(), options);
+}
+
+Localizer Localizer::assemble(LikelihoodField field, const LocalizerOptions& options) {
   Localizer l;
   l.m_options = options;
-  l.m_field = std::make_shared<const LikelihoodField>(std::move(field).value());
+  l.m_field = std::make_shared<const LikelihoodField>(std::move(field));
   l.m_filter = std::make_shared<MonteCarloLocalizer>(l.m_field, options.filter);
   l.m_matcher = std::make_shared<ScanMatcher>(l.m_field, options.matcher);
   return l;

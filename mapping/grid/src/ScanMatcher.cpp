@@ -40,6 +40,9 @@ core::Result<ScanMatchResult> ScanMatcher::match(const std::vector<core::LaserSc
 
   const double cap = std::min(m_options.maxCorrespondenceDistance, m_field->options().maxDistance * 0.999);
   const double delta = m_options.huberDelta;
+  // With sub-cell walls the residual is the distance to the wall line through the nearest wall
+  // cell's mean endpoint; an endpoint is an inlier when that point is within reach.
+  const bool subCell = m_field->hasWallPoints();
   auto huber = [&](double r) { return r <= delta ? 0.5 * r * r : delta * (r - 0.5 * delta); };
   auto linearise = [&](const PlanarPose& p, bool withJacobian) {
     Linearisation L;
@@ -47,8 +50,14 @@ core::Result<ScanMatchResult> ScanMatcher::match(const std::vector<core::LaserSc
     for (const glm::dvec2& q : pts) {
       const glm::dvec2 w(p.x + c * q.x - s * q.y, p.y + s * q.x + c * q.y);
       glm::dvec2 grad;
-      const double d = m_field->interpolatedDistance(w, withJacobian ? &grad : nullptr);
-      if (d > cap) {
+      double d = 0.0, reach = 0.0;
+      if (subCell) {
+        d = m_field->wallDistance(w, withJacobian ? &grad : nullptr, &reach);
+      } else {
+        d = m_field->interpolatedDistance(w, withJacobian ? &grad : nullptr);
+        reach = d;
+      }
+      if (reach > cap) {
         L.cost += huber(cap);
         continue;
       }

@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <numbers>
+#include <utility>
 
 #include "GridTestSupport.h"
 #include "bsvr/mapping/grid/GridMapper.h"
@@ -121,6 +124,60 @@ TEST(GridMapper, GrowsWhenTheRobotDrivesAway) {
   EXPECT_EQ(mapper.grid().state(x, y), core::CellState::Occupied);
   ASSERT_TRUE(mapper.grid().worldToCell({15.0, 0.5}, x, y));
   EXPECT_EQ(mapper.grid().state(x, y), core::CellState::Free);
+}
+
+core::LaserScan oneBeam(double angle, float range) {
+  core::LaserScan s;  // mount: the identity
+  s.sensor = "test";
+  s.angleMin = angle;
+  s.ranges.push_back(range);
+  return s;
+}
+
+TEST(GridMapper, HitMeansTrackEndpointsAndSurviveGrowth) {
+  GridMapperOptions o;
+  o.initialHalfExtent = 2.0;
+  o.growthMargin = 1.0;
+  o.trackHitMeans = true;
+  GridMapper mapper(o);
+  const core::Pose base = core::Pose::fromXYYaw(0.0, 0.0, 0.0);
+  // Two hits in one 5 cm cell, at x = 1.012 and 1.018 along y = 0.013 (angle atan2(0.013, x)).
+  const glm::dvec2 e1(1.012, 0.013), e2(1.018, 0.013);
+  for (const glm::dvec2& e : {e1, e2})
+    ASSERT_TRUE(mapper.integrate(oneBeam(std::atan2(e.y, e.x), static_cast<float>(glm::length(e))), base).ok());
+  auto meanAt = [&](const glm::dvec2& world, glm::vec3& m) {
+    int x = 0, y = 0;
+    if (!mapper.grid().worldToCell(world, x, y)) return false;
+    m = mapper.hitMeans()[mapper.grid().index(x, y)];
+    const glm::dvec2 corner = mapper.grid().cellCentre(x, y) - glm::dvec2(0.5 * o.resolution);
+    m.x = static_cast<float>(corner.x + m.x * o.resolution);
+    m.y = static_cast<float>(corner.y + m.y * o.resolution);
+    return true;
+  };
+  ASSERT_EQ(mapper.hitMeans().size(), static_cast<std::size_t>(mapper.grid().width()) * mapper.grid().height());
+  glm::vec3 m;
+  ASSERT_TRUE(meanAt(e1, m));
+  EXPECT_FLOAT_EQ(m.z, 2.0f);
+  EXPECT_NEAR(m.x, 0.5 * (e1.x + e2.x), 1e-4);
+  EXPECT_NEAR(m.y, 0.013, 1e-4);
+  // A hit far to the west grows the map; the cell keeps its mean, the new cell has its own.
+  const glm::dvec2 far(-6.02, 0.0);
+  const core::Pose west = core::Pose::fromXYYaw(-4.0, 0.0, 0.0);
+  ASSERT_TRUE(mapper.integrate(oneBeam(std::numbers::pi, 2.02f), west).ok());
+  ASSERT_EQ(mapper.hitMeans().size(), static_cast<std::size_t>(mapper.grid().width()) * mapper.grid().height());
+  ASSERT_TRUE(meanAt(e1, m));
+  EXPECT_FLOAT_EQ(m.z, 2.0f);
+  EXPECT_NEAR(m.x, 0.5 * (e1.x + e2.x), 1e-4);
+  ASSERT_TRUE(meanAt(far, m));
+  EXPECT_FLOAT_EQ(m.z, 1.0f);
+  EXPECT_NEAR(m.x, -6.02, 1e-4);
+  // A cell crossed but never hit has no hits.
+  ASSERT_TRUE(meanAt({0.5, 0.0}, m));
+  EXPECT_EQ(m.z, 0.0f);
+  // Without the option nothing is kept.
+  GridMapper plain;
+  ASSERT_TRUE(plain.integrate(oneBeam(0.0, 1.0f), base).ok());
+  EXPECT_TRUE(plain.hitMeans().empty());
 }
 
 TEST(GridMapper, OfficeMatchesTruthAndIsFast) {

@@ -108,6 +108,39 @@ TEST(Localizer, OfficeDriveOnTheMappedGrid) {
   EXPECT_LE(r.rmsYawDeg, 1.0);
 }
 
+TEST(Localizer, SubCellWallsBeatCellCentresOnTheMappedGrid) {
+  // The same mapped-grid drive, the grid built with per-cell mean endpoints: the scan matcher then
+  // aligns to the sub-cell wall lines instead of to 5 cm cell centres and must do clearly better.
+  const test::World& world = test::office();
+  const Drive& d = test::officeDrive();
+  GridMapperOptions mo;
+  mo.resolution = world.coarse.resolution();
+  mo.trackHitMeans = true;
+  GridMapper mapper(mo);
+  const Drive mapping = test::simulateDrive(world, test::officeStart(), test::officeRoute(), 1001, {.keepEvery = 4});
+  for (std::size_t i = 0; i < mapping.truth.size(); ++i)
+    for (const auto& s : mapping.scans[i]) ASSERT_TRUE(mapper.integrate(s, mapping.truth[i]).ok());
+  ASSERT_EQ(mapper.hitMeans().size(), static_cast<std::size_t>(mapper.grid().width()) * mapper.grid().height());
+  const core::Pose start = d.truth[0] * core::Pose::fromXYYaw(-0.05, 0.05, -2.0 * kDeg);
+  auto centres = Localizer::create(mapper.grid());
+  auto subCell = Localizer::create(mapper.grid(), mapper.hitMeans());
+  ASSERT_TRUE(centres.ok()) << centres.message();
+  ASSERT_TRUE(subCell.ok()) << subCell.message();
+  EXPECT_FALSE(centres->field().hasWallPoints());
+  EXPECT_TRUE(subCell->field().hasWallPoints());
+  centres->initialize(start, diagonalCovariance(0.1, 0.1, 0.08));
+  subCell->initialize(start, diagonalCovariance(0.1, 0.1, 0.08));
+  const RunStats rc = run(*centres, d, 10);
+  const RunStats rs = run(*subCell, d, 10);
+  print("office, mapped grid, cell centres", rc, d);
+  print("office, mapped grid, sub-cell walls", rs, d);
+  EXPECT_LE(rs.rmsPos, 0.01);
+  EXPECT_LE(rs.rmsYawDeg, 0.1);
+  EXPECT_LE(rs.maxPos, 0.05);
+  EXPECT_GE(rs.matchedShare, 0.9);
+  EXPECT_LT(rs.rmsPos, 0.5 * rc.rmsPos);
+}
+
 TEST(Localizer, RecoversFromLargeInitialError) {
   const Drive d = test::simulateDrive(test::office(), test::officeStart(), test::officeRoute(), 42, {.maxSteps = 200});
   LocalizerOptions o;

@@ -8,7 +8,9 @@
 //      or two cells thick) that the scan matcher and the localiser align against. A thick wall would
 //      leave the matcher indifferent to a shift within its thickness, and the matcher pulls endpoints
 //      to wall-cell centres, so a coarse matching grid biases every match by up to half a cell (at 5 cm,
-//      ~0.3 deg of yaw against walls 4 m away) — that is how the map drifted; the matching map is finer;
+//      ~0.3 deg of yaw against walls 4 m away) — that is how the map drifted; the matching map is finer
+//      and keeps each cell's mean beam endpoint, so the matcher (exploration and route-following
+//      localiser alike) aligns point-to-line to sub-cell wall positions instead of cell centres;
 //   2. the final occupancy grid is written (grid.pgm + grid.yaml);
 //   3. localisation on that grid (Monte-Carlo filter + scan matcher) from the pose where exploration
 //      ended;
@@ -46,6 +48,8 @@ inline GridMapperOptions defaultCaptureMapping() {
 inline GridMapperOptions defaultMatchMapping() {
   GridMapperOptions m;
   m.resolution = 0.02;  // the matcher's quantisation bias is up to half a cell
+  // Mean endpoint per wall cell: the matcher measures to these sub-cell wall lines, not to centres.
+  m.trackHitMeans = true;
   return m;
 }
 

@@ -7,11 +7,19 @@
 // cell content is kept; the origin stays axis-aligned and moves in whole cells). With fixedBounds
 // the extent is given up front (e.g. to compare cell for cell with a ground-truth grid) and rays are
 // clipped to it.
+//
+// Sub-cell walls: with trackHitMeans the mapper also keeps, per cell, the running mean of the beam
+// endpoints that hit it (in cell units from the cell's corner). A wall's true position lies anywhere
+// inside its cells; the mean endpoint recovers it to well below a cell, which is what lets the scan
+// matcher align to walls instead of to cell centres (see LikelihoodField's CellHitMeans).
 #pragma once
 #include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "bsvr/core/OccupancyGrid.h"
 #include "bsvr/core/Pose.h"
@@ -40,6 +48,10 @@ struct GridMapperOptions {
   double initialHalfExtent = 10.0;
   double growthMargin = 10.0;
   double maxExtent = 2000.0;  // metres; a growing map never gets wider or taller than this
+  // Keep the per-cell mean of the endpoints that hit each cell (12 bytes per cell).
+  bool trackHitMeans = false;
+  // The mean weighs at most this many hits, so later (better aligned) scans keep moving it.
+  int hitMeanWindow = 200;
 };
 
 class GridMapper {
@@ -57,13 +69,19 @@ class GridMapper {
   const GridMapperOptions& options() const { return m_options; }
   std::size_t integratedScans() const { return m_scans; }
   std::size_t integratedBeams() const { return m_beams; }
+  // Per cell (grid().index() order): x, y the mean endpoint of the hits in cell units from the cell's
+  // lower corner (each in [0, 1)), z the number of hits it weighs (capped at hitMeanWindow; 0 for
+  // cells never hit, whose x, y are meaningless). Empty without trackHitMeans.
+  const std::vector<glm::vec3>& hitMeans() const { return m_hitMean; }
 
  private:
   core::Status ensureContains(const glm::dvec2& lo, const glm::dvec2& hi);
+  void resetHitMeans();
   void traceBeam(const glm::dvec2& from, const glm::dvec2& to, bool hit, double freeLength);
 
   GridMapperOptions m_options;
   core::OccupancyGrid m_grid;
+  std::vector<glm::vec3> m_hitMean;  // per cell, see hitMeans()
   std::size_t m_scans = 0;
   std::size_t m_beams = 0;
 };

@@ -49,6 +49,10 @@ class Localizer {
  public:
   // Fails when the map has no occupied cell (see LikelihoodField::create()).
   static core::Result<Localizer> create(const core::OccupancyGrid& map, const LocalizerOptions& options = {});
+  // With the mapper's sub-cell wall positions (GridMapper::hitMeans()): the filter weighs particles
+  // on the grid as above, the scan matcher refines point-to-line against the mean endpoints.
+  static core::Result<Localizer> create(const core::OccupancyGrid& map, const CellHitMeans& hitMeans,
+                                        const LocalizerOptions& options = {});
 
   // Starts tracking at `pose` (map frame) with the given uncertainty.
   void initialize(const core::Pose& pose, const PlanarCovariance& covariance);
@@ -66,6 +70,7 @@ class Localizer {
 
  private:
   Localizer() = default;
+  static Localizer assemble(LikelihoodField field, const LocalizerOptions& options);
 
   LocalizerOptions m_options;
   std::shared_ptr<const LikelihoodField> m_field;

@@ -2,7 +2,9 @@
 // distance transform: Gauss-Newton (Levenberg-damped) on sum w_i * d(T * p_i)^2 with bilinear
 // interpolation of the distance field and a Huber weight, endpoints farther than
 // maxCorrespondenceDistance from any wall being outliers. The particle filter's estimate is its
-// starting point; this is what brings the pose to centimetres.
+// starting point; this is what brings the pose to centimetres. A field built with sub-cell wall
+// positions (LikelihoodField::hasWallPoints()) is matched point-to-line instead: the residual is the
+// distance to the wall line through the nearest wall cell's mean endpoint (no cell-centre bias).
 #pragma once
 #include <memory>
 #include <vector>
