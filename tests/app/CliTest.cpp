@@ -127,6 +127,22 @@ TEST(Cli, RouteOnAGridAndItsErrors) {
   EXPECT_EQ(wall.code, 1) << wall.output;
   EXPECT_NE(wall.output.find("0.00"), std::string::npos) << wall.output;
   EXPECT_FALSE(fs::exists(dir / "bad.json"));
+  // Malformed --start values: one message naming the option, nothing written.
+  const CmdResult badStart = run("route --grid \"" + (dir / "truth/grid.yaml").string() + "\" --out \"" +
+                                 (dir / "bad2.json").string() + "\" --start 3x4");
+  EXPECT_EQ(badStart.code, 1) << badStart.output;
+  EXPECT_NE(badStart.output.find("--start"), std::string::npos) << badStart.output;
+  EXPECT_FALSE(fs::exists(dir / "bad2.json"));
+  const CmdResult badCaptureStart = run("capture --building \"" + (dir / "truth").string() + "\" --out \"" +
+                                        (dir / "rec").string() + "\" --start 1,2");
+  EXPECT_EQ(badCaptureStart.code, 1) << badCaptureStart.output;
+  EXPECT_NE(badCaptureStart.output.find("--start"), std::string::npos) << badCaptureStart.output;
+  EXPECT_FALSE(fs::exists(dir / "rec"));
+  // A capture start inside a wall is refused before anything is written.
+  const CmdResult wallStart = run("capture --building \"" + (dir / "truth").string() + "\" --out \"" +
+                                  (dir / "rec").string() + "\" --start 0,0,0");
+  EXPECT_EQ(wallStart.code, 1) << wallStart.output;
+  EXPECT_FALSE(fs::exists(dir / "rec"));
   // A corrupt YAML names the file.
   { std::FILE* f = std::fopen((dir / "broken.yaml").c_str(), "w"); std::fputs("image: [unclosed\n", f); std::fclose(f); }
   const CmdResult yaml = run("route --grid \"" + (dir / "broken.yaml").string() + "\" --out \"" + (dir / "x.json").string() + "\"");
