@@ -18,6 +18,6 @@ target_link_libraries(bench_render_points PRIVATE bsvr_render benchmark::benchma
 # bench_route_capture: route generation (Willow map, sample office) and the simulated ARC's sensor
 # rates. No peer: issue 3 asks for the absolute numbers.
 add_executable(bench_route_capture RouteCaptureBench.cpp)
-target_link_libraries(bench_route_capture PRIVATE bsvr_mapping_route bsvr_sim bsvr_building bsvr_io benchmark::benchmark)
+target_link_libraries(bench_route_capture PRIVATE bsvr_mapping_capture bsvr_mapping_route bsvr_sim bsvr_building bsvr_io benchmark::benchmark)
 target_compile_definitions(bench_route_capture PRIVATE BSVR_EXTERNAL_DATA_DIR="${BSVR_EXTERNAL_DATA}"
                            BSVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BSVR_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -3,6 +3,7 @@
 // rates (laser scan pairs, RGB-D frames with the Kinect noise model, 4096 x 2048 panoramas).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -10,6 +11,7 @@
 #include "bsvr/building/GeneratedBuilding.h"
 #include "bsvr/core/Progress.h"
 #include "bsvr/io/MapServer.h"
+#include "bsvr/mapping/capture/CaptureSession.h"
 #include "bsvr/mapping/route/Coverage.h"
 #include "bsvr/mapping/route/Route.h"
 #include "bsvr/sim/SimulatedRobot.h"
@@ -112,8 +114,37 @@ void BM_SimPanorama4096(benchmark::State& state) {
   }
 }
 
+// Capture frames/s: the robot follows the route on the sample office's grid (prior map, so the
+// exploration's minutes are left out), localising at 10 Hz and recording RGB-D at 30 Hz plus
+// panoramas (width = the argument) every 2 m and at route nodes, PNGs written to disk, for 20 s of
+// robot time. Wall frames/s is what matters: at 30 Hz the recording is real-time when >= 30.
+void BM_CaptureOnPriorMap(benchmark::State& state) {
+  auto grid = io::readMapYaml(officeDir() / "grid.yaml");
+  if (!grid) return state.SkipWithError(grid.message().c_str());
+  mapping::CaptureSummary last;
+  for (auto _ : state) {
+    auto r = robot(static_cast<int>(state.range(0)));
+    if (!r) return state.SkipWithError("cannot create the simulated robot");
+    mapping::CaptureOptions o;
+    o.priorMap = *grid;
+    o.initialPose = *r->truePose();
+    o.captureTimeLimit = 20.0;
+    const fs::path out = fs::path(BSVR_BINARY_DIR) / "bench-capture";
+    fs::remove_all(out);
+    core::SilentProgress progress;
+    auto summary = mapping::runCapture(*r, o, out, progress);
+    if (!summary) return state.SkipWithError(summary.message().c_str());
+    last = *summary;
+  }
+  state.counters["rgbd_frames"] = static_cast<double>(last.rgbdFrames);
+  state.counters["panoramas"] = static_cast<double>(last.panoramas);
+  state.counters["frames_per_s_wall"] = last.rgbdFrames / std::max(1e-9, last.captureWallSeconds);
+  state.counters["loc_rms_cm"] = 100.0 * last.localization.rmsPosition;
+}
+
 }  // namespace
 
+BENCHMARK(BM_CaptureOnPriorMap)->Arg(1024)->Arg(4096)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 BENCHMARK(BM_RouteWillow)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_RouteSampleOffice)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_SimLaserScanPair)->Unit(benchmark::kMillisecond)->UseRealTime();

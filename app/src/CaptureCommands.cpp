@@ -38,6 +38,11 @@ int runCapture(const CaptureArgs& args) {
   options.panoramaEveryMetres = args.panoramaEvery;
   options.captureTimeLimit = args.captureSeconds;
   options.software = std::string("bsvr ") + BSVR_VERSION;
+  if (args.grid) {
+    auto grid = io::readMapYaml(*args.grid);
+    if (!grid) return error(grid.message());
+    options.priorMap = std::move(*grid);
+  }
 
   core::ConsoleProgress progress;
   core::CancelOnSignal cancelOnCtrlC(progress);
@@ -45,9 +50,12 @@ int runCapture(const CaptureArgs& args) {
   if (!summary) return error(summary.message());
   const auto& s = *summary;
   std::printf("bsvr capture: %s\n", args.out.string().c_str());
-  std::printf("  exploration: %.0f s, %.1f m, %zu frontier goals; pose error RMS %.3f m / %.2f deg (max %.3f m)\n",
-              s.explorationSeconds, s.explorationDistance, s.frontierGoals, s.slam.rmsPosition, s.slam.rmsYawDeg,
-              s.slam.maxPosition);
+  if (s.explored)
+    std::printf("  exploration: %.0f s, %.1f m, %zu frontier goals; pose error RMS %.3f m / %.2f deg (max %.3f m)\n",
+                s.explorationSeconds, s.explorationDistance, s.frontierGoals, s.slam.rmsPosition, s.slam.rmsYawDeg,
+                s.slam.maxPosition);
+  else
+    std::printf("  exploration: skipped, prior grid %s\n", args.grid->string().c_str());
   std::printf("  route: %zu stops (graph: %zu A, %zu B, %zu C), %.1f m with the reverse pass, coverage %.1f %%\n",
               s.routeNodes, s.routeA, s.routeB, s.routeC, s.routeLength, 100.0 * s.coverage);
   std::printf("  capture: %.0f s, %.1f m, %zu RGB-D frames, %zu panoramas, %zu scans%s\n", s.captureSeconds,
@@ -55,7 +63,8 @@ int runCapture(const CaptureArgs& args) {
   std::printf("  localisation on the grid: RMS %.3f m / %.2f deg, max %.3f m / %.2f deg (%zu updates)\n",
               s.localization.rmsPosition, s.localization.rmsYawDeg, s.localization.maxPosition,
               s.localization.maxYawDeg, s.localization.updates);
-  std::printf("  wall time %.1f s\n", s.wallSeconds);
+  std::printf("  wall time %.1f s (route following and recording %.1f s: %.1f RGB-D frames/s)\n", s.wallSeconds,
+              s.captureWallSeconds, s.captureWallSeconds > 0 ? s.rgbdFrames / s.captureWallSeconds : 0.0);
   return s.completed || args.captureSeconds > 0 ? 0 : 3;
 }
 

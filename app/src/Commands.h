@@ -62,6 +62,7 @@ struct CaptureArgs {
   int panoramaWidth = 4096;
   double panoramaEvery = 2.0;
   double captureSeconds = 0.0;  // 0 = the whole route
+  std::optional<std::filesystem::path> grid;  // a map made before: skip exploration, localise on it
 };
 int runCapture(const CaptureArgs& args);
 

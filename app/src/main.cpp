@@ -70,6 +70,10 @@ int main(int argc, char** argv) {
   capture->add_option("--out", cap.out, "recording folder (must not exist or be empty)")->required();
   capture->add_option("--seed", cap.seed, "seed of every random choice (sensor noise, particle filter)")->capture_default_str();
   capture->add_option("--start", capStart, "start pose X,Y,YAW_DEG (default: the most open spot)");
+  capture->add_option("--grid", cap.grid,
+                      "map_server YAML of a map made before (in the building's frame): skip exploration, plan "
+                      "the route on it and localise on it")
+      ->check(CLI::ExistingFile);
   capture->add_option("--rgbd-hz", cap.rgbdHz, "RGB-D frames per second")->capture_default_str()->check(CLI::Range(0.1, 30.0));
   capture->add_option("--panorama-width", cap.panoramaWidth, "equirectangular width (height = width / 2)")
       ->capture_default_str()

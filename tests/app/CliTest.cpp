@@ -148,6 +148,12 @@ TEST(Cli, RouteOnAGridAndItsErrors) {
   const CmdResult yaml = run("route --grid \"" + (dir / "broken.yaml").string() + "\" --out \"" + (dir / "x.json").string() + "\"");
   EXPECT_EQ(yaml.code, 1);
   EXPECT_NE(yaml.output.find("broken.yaml"), std::string::npos) << yaml.output;
+  // ... for the capture's prior map too, before anything is written.
+  const CmdResult capYaml = run("capture --building \"" + (dir / "truth").string() + "\" --grid \"" +
+                                (dir / "broken.yaml").string() + "\" --out \"" + (dir / "rec").string() + "\"");
+  EXPECT_EQ(capYaml.code, 1) << capYaml.output;
+  EXPECT_NE(capYaml.output.find("broken.yaml"), std::string::npos) << capYaml.output;
+  EXPECT_FALSE(fs::exists(dir / "rec"));
 }
 
 TEST(Cli, CaptureExploresTheBuildingAndRecordsATumSequence) {

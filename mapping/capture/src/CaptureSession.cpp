@@ -80,12 +80,13 @@ core::Status writeManifest(const fs::path& dir, const CaptureOptions& o, const C
                 "panoramas.txt, calibration.json, grid.pgm/.yaml, route.json";
   j["rates_hz"] = {{"control", o.controlHz}, {"scan", o.scanHz}, {"rgbd", o.rgbdHz}};
   j["panorama_every_m"] = o.panoramaEveryMetres;
-  j["exploration"] = {{"seconds", s.explorationSeconds}, {"distance_m", s.explorationDistance},
+  j["exploration"] = {{"explored", s.explored}, {"seconds", s.explorationSeconds}, {"distance_m", s.explorationDistance},
                       {"frontier_goals", s.frontierGoals}, {"pose_error", statsJson(s.slam)}};
   j["route"] = {{"nodes", s.routeNodes}, {"A", s.routeA}, {"B", s.routeB}, {"C", s.routeC},
                 {"length_m", s.routeLength}, {"coverage", s.coverage}};
   j["capture"] = {{"seconds", s.captureSeconds}, {"distance_m", s.capturedDistance}, {"rgbd_frames", s.rgbdFrames},
-                  {"panoramas", s.panoramas}, {"scans", s.scans}, {"localization", statsJson(s.localization)}};
+                  {"panoramas", s.panoramas}, {"scans", s.scans}, {"localization", statsJson(s.localization)},
+                  {"wall_seconds", s.captureWallSeconds}};
   j["wall_seconds"] = s.wallSeconds;
   const fs::path tmp = dir / "recording.json.tmp";
   {
@@ -124,6 +125,8 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   const auto wallStart = std::chrono::steady_clock::now();
   if (!(o.controlHz > 0 && o.scanHz > 0 && o.rgbdHz > 0 && o.scanHz <= o.controlHz && o.rgbdHz <= o.controlHz))
     return core::fail("{}: rates must be positive with scan and RGB-D rates at most the control rate", kFn);
+  if (o.priorMap && o.priorMap->counts().occupied == 0)
+    return core::fail("{}: the prior map has no occupied cell to localise against", kFn);
   auto writerResult = RecordingWriter::create(outDir);
   if (!writerResult) return writerResult.error();
   RecordingWriter& writer = **writerResult;
@@ -140,7 +143,7 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   Driver driver{robot, dt, planar(o.initialPose), robot.odometry()};
 
   // --- 1. exploration with online mapping ---
-  spdlog::info("capture 1/4: exploring (frontiers, online mapping)");
+  if (!o.priorMap) spdlog::info("capture 1/4: exploring (frontiers, online mapping)");
   GridMapper mapper(o.mapping);  // (exhausted goals are kept in `unreachable` below)
   GridMapper matchMapper(o.slam.matchMapping);
   auto matchGrid = [&]() {
@@ -157,8 +160,9 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   };
   // The first scans are taken standing still: several of them make the first walls sharp.
   core::Pose lastIntegrated = driver.estimate;
-  for (int k = 0; k < 3; ++k)
-    if (core::Status st = integrate(robot.scan(), driver.estimate); !st) return st.error();
+  if (!o.priorMap)
+    for (int k = 0; k < 3; ++k)
+      if (core::Status st = integrate(robot.scan(), driver.estimate); !st) return st.error();
   ErrorTracker slamError;
   std::shared_ptr<const LikelihoodField> field;
   double fieldTime = -1e9;
@@ -169,7 +173,6 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   ScanMatcherOptions slamMatcher = o.localization.matcher;
   slamMatcher.minInlierShare = o.slam.minInlierShare;
   slamMatcher.minInliers = o.slam.minInliers;
-  progress.begin("capture: exploring", static_cast<std::size_t>(o.explorationTimeLimit));
   auto scanStep = [&]() -> core::Status {
     const std::vector<core::LaserScan> scans = robot.scan();
     if (robot.time() - fieldTime >= o.mapRefreshSeconds) {
@@ -205,7 +208,8 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
                    t->translation().x, t->translation().y, t->yaw(), matched, matchShare);
     return {};
   };
-  bool explorationDone = false;
+  bool explorationDone = o.priorMap.has_value();
+  if (!explorationDone) progress.begin("capture: exploring", static_cast<std::size_t>(o.explorationTimeLimit));
   while (!explorationDone) {
     if (progress.cancelled()) break;
     if (robot.time() - exploreStart > o.explorationTimeLimit) {
@@ -283,15 +287,20 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   summary.explorationSeconds = robot.time() - exploreStart;
   summary.explorationDistance = driver.distance;
   summary.slam = slamError.stats();
-  progress.end();
+  summary.explored = !o.priorMap;
+  if (summary.explored) progress.end();
 
   // --- 2. the grid ---
-  const core::OccupancyGrid map = mapper.grid();
+  const core::OccupancyGrid map = o.priorMap ? *o.priorMap : mapper.grid();
   if (core::Status s = io::writeMapYaml(map, outDir / "grid.yaml"); !s) return s.error();
   const auto counts = map.counts();
-  spdlog::info("capture 2/4: grid {}x{} cells ({} free, {} occupied) after {:.0f} s, {:.1f} m, {} frontier goals",
-               map.width(), map.height(), counts.free, counts.occupied, summary.explorationSeconds,
-               summary.explorationDistance, summary.frontierGoals);
+  if (o.priorMap)
+    spdlog::info("capture 2/4: prior grid {}x{} cells ({} free, {} occupied), exploration skipped", map.width(),
+                 map.height(), counts.free, counts.occupied);
+  else
+    spdlog::info("capture 2/4: grid {}x{} cells ({} free, {} occupied) after {:.0f} s, {:.1f} m, {} frontier goals",
+                 map.width(), map.height(), counts.free, counts.occupied, summary.explorationSeconds,
+                 summary.explorationDistance, summary.frontierGoals);
 
   // --- 3. route ---
   core::SilentProgress routeProgress;
@@ -336,13 +345,16 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   // --- 4. localise and follow the route, recording ---
   LocalizerOptions lo = o.localization;
   lo.filter.seed = o.seed;
-  // Localised against the sharp matching map (same frame and extent rules as the written grid).
-  auto localizer = o.slam.matchMapping.trackHitMeans ? Localizer::create(matchGrid(), matchMapper.hitMeans(), lo)
-                                                     : Localizer::create(matchGrid(), lo);
+  // Localised against the sharp matching map (same frame and extent rules as the written grid), or
+  // the prior map as it is.
+  auto localizer = o.priorMap                         ? Localizer::create(*o.priorMap, lo)
+                   : o.slam.matchMapping.trackHitMeans ? Localizer::create(matchGrid(), matchMapper.hitMeans(), lo)
+                                                       : Localizer::create(matchGrid(), lo);
   if (!localizer) return localizer.error();
   localizer->initialize(driver.estimate, diagonalCovariance(0.05, 0.05, 0.03));
   (void)localizer->update(robot.odometry(), robot.scan());  // records the odometry origin
   ErrorTracker locError;
+  const auto captureWallStart = std::chrono::steady_clock::now();
   const double captureStart = robot.time();
   const double captureDistanceStart = driver.distance;
   double lastPanoramaAt = -1e9;  // driver.distance at the last panorama
@@ -409,6 +421,8 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   summary.localization = locError.stats();
   summary.rgbdFrames = writer.rgbdFrames();
   summary.panoramas = writer.panoramas();
+  summary.captureWallSeconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - captureWallStart).count();
   summary.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
   if (core::Status s = writeManifest(outDir, o, summary); !s) return s.error();
   progress.end();

@@ -159,3 +159,45 @@ TEST(CaptureSession, RefusesANonEmptyOutputFolder) {
   ASSERT_FALSE(r);
   EXPECT_NE(r.message().find("not empty"), std::string::npos) << r.message();
 }
+
+TEST(CaptureSession, OnAPriorMapSkipsExplorationAndLocalisesOnIt) {
+  const core::OccupancyGrid truth = test::twoRooms();
+  test::FakePlatform robot(truth, core::Pose::fromXYYaw(1.0, 1.0, 0.3), 5);
+  mapping::CaptureOptions o = fastOptions();
+  o.priorMap = truth;
+  o.captureTimeLimit = 40.0;
+  const fs::path out = test::scratchDir() / "rec";
+  core::SilentProgress progress;
+  auto summary = mapping::runCapture(robot, o, out, progress);
+  ASSERT_TRUE(summary) << summary.message();
+  EXPECT_FALSE(summary->explored);
+  EXPECT_EQ(summary->frontierGoals, 0u);
+  EXPECT_DOUBLE_EQ(summary->explorationDistance, 0.0);
+  // The written grid is the prior map, cell for cell.
+  auto map = io::readMapYaml(out / "grid.yaml");
+  ASSERT_TRUE(map) << map.message();
+  ASSERT_EQ(map->width(), truth.width());
+  ASSERT_EQ(map->height(), truth.height());
+  for (int y = 0; y < truth.height(); ++y)
+    for (int x = 0; x < truth.width(); ++x) ASSERT_EQ(map->state(x, y), truth.state(x, y)) << x << "," << y;
+  EXPECT_FALSE(readJson(out / "recording.json").at("exploration").at("explored").get<bool>());
+  // Localisation on a map without drift: the matcher's own accuracy (walls at cell centres, 5 cm
+  // cells, 1 cm + 0.5 % range noise) — well under the explored-map case's tolerance.
+  EXPECT_GT(summary->localization.updates, 100u);
+  EXPECT_LT(summary->localization.rmsPosition, 0.03);
+  EXPECT_LT(summary->localization.rmsYawDeg, 1.0);
+  EXPECT_GT(summary->rgbdFrames, 40u);
+}
+
+TEST(CaptureSession, PriorMapWithoutWallsIsRefused) {
+  core::OccupancyGrid empty(40, 40, 0.05, core::Pose::fromXYYaw(0, 0, 0));
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 40; ++x) empty.setProbability(x, y, 0.05);
+  test::FakePlatform robot(test::twoRooms(), core::Pose::fromXYYaw(1.0, 1.0, 0.3));
+  mapping::CaptureOptions o = fastOptions();
+  o.priorMap = empty;
+  core::SilentProgress progress;
+  auto r = mapping::runCapture(robot, o, test::scratchDir() / "rec", progress);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.message().find("no occupied cell"), std::string::npos) << r.message();
+}

@@ -11,6 +11,7 @@
 //      ~0.3 deg of yaw against walls 4 m away) — that is how the map drifted; the matching map is finer
 //      and keeps each cell's mean beam endpoint, so the matcher (exploration and route-following
 //      localiser alike) aligns point-to-line to sub-cell wall positions instead of cell centres;
+//      (skipped when CaptureOptions::priorMap is given: steps 3-5 then run on that map);
 //   2. the final occupancy grid is written (grid.pgm + grid.yaml);
 //   3. localisation on that grid (Monte-Carlo filter + scan matcher) from the pose where exploration
 //      ended;
@@ -25,6 +26,7 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "bsvr/core/Pose.h"
@@ -88,6 +90,10 @@ struct CaptureOptions {
   double explorationTimeLimit = 1800.0;  // seconds of platform time
   double captureTimeLimit = 0.0;    // seconds of route following; 0 = the whole route
   double mapRefreshSeconds = 1.0;   // how often exploration rebuilds the matcher's field from the map
+  // A map made before (e.g. a previous capture's grid.yaml, or a floor plan's grid): exploration is
+  // skipped, the route is planned on it and the robot localises on it. initialPose is then in this
+  // map's frame. Its cells are matched at their centres (no sub-cell wall means are known).
+  std::optional<core::OccupancyGrid> priorMap;
   std::string software = "bsvr";    // written into recording.json
 };
 
@@ -107,6 +113,8 @@ struct CaptureSummary {
   double routeLength = 0.0, coverage = 0.0;
   double captureSeconds = 0.0, capturedDistance = 0.0;
   std::size_t rgbdFrames = 0, panoramas = 0, scans = 0;
+  double captureWallSeconds = 0.0;  // wall time of step 5 (route following and recording)
+  bool explored = false;   // false when a prior map was given
   bool completed = false;  // false when cancelled or stopped by captureTimeLimit
   double wallSeconds = 0.0;
 };
