@@ -40,7 +40,7 @@ find_package(Threads REQUIRED)
 
 # Modules in dependency order (see ARCHITECTURE.md).
 foreach(module engine/core engine/io engine/render engine/building engine/sim
-               mapping/grid mapping/route mapping/capture app)
+               mapping/grid mapping/route mapping/capture mapping/eval mapping/rgbd mapping/mapper app)
   if(EXISTS "${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()

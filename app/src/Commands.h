@@ -77,6 +77,28 @@ struct RouteArgs {
 };
 int runRoute(const RouteArgs& args);
 
+struct EvalTrajArgs {
+  std::filesystem::path estimated, groundTruth;  // TUM trajectories
+  double maxDifference = 0.02;
+  double offset = 0.0;
+  bool scale = false;
+  double delta = 1.0;
+  std::string deltaUnit = "s";  // s | f
+  bool noAlign = false;
+  bool interpolate = false;
+};
+int runEvalTraj(const EvalTrajArgs& args);
+
+struct MapArgs {
+  std::filesystem::path recording, out;
+  std::string mode = "auto";  // robot | handheld | auto (robot when odometry.txt exists)
+  bool resume = false;
+  std::optional<std::string> intrinsics;  // fx,fy,cx,cy[,k1,k2,p1,p2,k3]
+  std::size_t firstFrame = 0, maxFrames = 0;
+  std::size_t checkpointEvery = 200;
+};
+int runMap(const MapArgs& args);
+
 // The sample building shipped with the sources (assets/buildings/office).
 std::filesystem::path defaultBuilding();
 

@@ -104,6 +104,41 @@ int main(int argc, char** argv) {
   demoCmd->add_option("--out", demo.out, "output folder")->capture_default_str();
   demoCmd->add_option("--size", demo.size, "overview image size WxH")->capture_default_str();
 
+  // eval traj
+  EvalTrajArgs evt;
+  CLI::App* evalCmd = cli.add_subcommand("eval", "Accuracy against ground truth (TUM benchmark conventions)");
+  evalCmd->require_subcommand(1);
+  CLI::App* evalTraj = evalCmd->add_subcommand("traj", "ATE (after Horn/Umeyama alignment) and RPE of a TUM trajectory; prints JSON");
+  evalTraj->add_option("EST", evt.estimated, "estimated trajectory, TUM format")->required();
+  evalTraj->add_option("GT", evt.groundTruth, "ground-truth trajectory, TUM format")->required();
+  evalTraj->add_option("--max-difference", evt.maxDifference, "association window, s")->capture_default_str()->check(CLI::PositiveNumber);
+  evalTraj->add_option("--offset", evt.offset, "seconds added to EST's timestamps")->capture_default_str();
+  evalTraj->add_flag("--scale", evt.scale, "7-DOF alignment with scale (monocular estimates)");
+  evalTraj->add_option("--delta", evt.delta, "RPE delta")->capture_default_str()->check(CLI::PositiveNumber);
+  evalTraj->add_option("--delta-unit", evt.deltaUnit, "RPE delta unit: s (seconds) or f (frames)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"s", "f"}));
+  evalTraj->add_flag("--no-align", evt.noAlign, "no alignment: both trajectories are in one frame");
+  evalTraj->add_flag("--interpolate", evt.interpolate, "interpolate GT at EST's timestamps instead of nearest association");
+
+  // map
+  MapArgs mapArgs;
+  CLI::App* mapCmd = cli.add_subcommand(
+      "map", "The mapper: superimpose a recording's RGB-D frames on its grid map and fuse them into a map bundle");
+  mapCmd->add_option("REC", mapArgs.recording, "recording folder (TUM layout; `bsvr capture` or a TUM sequence)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  mapCmd->add_option("--out", mapArgs.out, "map bundle folder (must not exist or be empty, unless --resume)")->required();
+  mapCmd->add_option("--mode", mapArgs.mode, "robot (x, y, yaw on the floor), handheld (6 DOF) or auto")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"robot", "handheld", "auto"}));
+  mapCmd->add_flag("--resume", mapArgs.resume, "continue from OUT/checkpoint (same map as an uninterrupted run)");
+  mapCmd->add_option("--intrinsics", mapArgs.intrinsics, "fx,fy,cx,cy[,k1,k2,p1,p2,k3] when there is no calibration.json");
+  mapCmd->add_option("--first-frame", mapArgs.firstFrame, "skip the frames before this index")->capture_default_str();
+  mapCmd->add_option("--max-frames", mapArgs.maxFrames, "process at most this many frames (0 = all)")->capture_default_str();
+  mapCmd->add_option("--checkpoint-every", mapArgs.checkpointEvery, "frames between checkpoints (0 = none)")
+      ->capture_default_str();
+
   CLI11_PARSE(cli, argc, argv);
   bsvr::core::initLogging(logLevel);
 
@@ -112,6 +147,8 @@ int main(int argc, char** argv) {
   if (render->parsed()) return runRender(ren);
   if (viewCmd->parsed()) return runView(view);
   if (demoCmd->parsed()) return runDemo(demo);
+  if (evalTraj->parsed()) return runEvalTraj(evt);
+  if (mapCmd->parsed()) return runMap(mapArgs);
   if (capture->parsed()) {
     if (!capStart.empty()) {
       auto v = parseVec3(capStart, "--start");

@@ -4,6 +4,7 @@
 #include <glm/gtx/quaternion.hpp>
 
 #include <cmath>
+#include <limits>
 
 #include "bsvr/core/Assert.h"
 
@@ -16,7 +17,9 @@ Pose::Pose(const glm::dquat& rotation, const glm::dvec3& translation) : m_transl
 void Pose::setRotation(const glm::dquat& q) {
   const double n = glm::length(q);
   BSVR_ASSERT(std::isfinite(n) && n > 1e-12, "Pose::setRotation(): zero or non-finite quaternion");
-  m_rotation = q / n;
+  // Normalising is made idempotent: a quaternion already of unit length to rounding keeps its bits,
+  // so a pose written with full precision and read back is the same pose (checkpoints, resume).
+  m_rotation = std::abs(n - 1.0) <= 4.0 * std::numeric_limits<double>::epsilon() ? q : q / n;
 }
 
 Pose Pose::fromXYYaw(double x, double y, double yaw, double z) {

@@ -1,0 +1,28 @@
+// app: `bsvr eval traj` — the TUM benchmark's ATE/RPE of an estimated trajectory, as JSON on stdout.
+#include <cstdio>
+
+#include "Commands.h"
+#include "bsvr/mapping/eval/TrajectoryEval.h"
+
+namespace bsvr::app {
+
+int runEvalTraj(const EvalTrajArgs& args) {
+  mapping::TrajectoryEvalOptions options;
+  options.maxDifference = args.maxDifference;
+  options.offset = args.offset;
+  options.withScale = args.scale;
+  options.align = !args.noAlign;
+  options.rpeDelta = args.delta;
+  if (args.deltaUnit == "s") options.rpeDeltaUnit = mapping::RpeDeltaUnit::Seconds;
+  else if (args.deltaUnit == "f") options.rpeDeltaUnit = mapping::RpeDeltaUnit::Frames;
+  else return error("bsvr eval traj: --delta-unit '" + args.deltaUnit + "': expected s or f");
+  if (args.interpolate) options.association = mapping::GroundTruthAssociation::Interpolate;
+  if (args.scale && args.noAlign) return error("bsvr eval traj: --scale and --no-align exclude each other");
+
+  auto result = mapping::evaluateTrajectoryFiles(args.estimated, args.groundTruth, options);
+  if (!result) return error(result.message());
+  std::printf("%s\n", mapping::toJson(*result).c_str());
+  return 0;
+}
+
+}  // namespace bsvr::app

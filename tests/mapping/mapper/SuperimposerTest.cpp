@@ -1,0 +1,106 @@
+// Superimposition on frames ray-cast in an analytic room (exact truth): hand-held 6-DOF tracking
+// without a prior, and robot-mode 3-DOF correction of a biased odometry prior against the grid.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "SyntheticRoom.h"
+#include "bsvr/mapping/grid/LikelihoodField.h"
+#include "bsvr/mapping/mapper/Superimposer.h"
+#include "bsvr/mapping/rgbd/DepthFrame.h"
+#include "bsvr/mapping/rgbd/Features.h"
+#include "bsvr/mapping/rgbd/FloorDetector.h"
+
+using namespace bsvr;
+
+namespace {
+// A walk through the room: 1.6 m forward, turning 24 degrees, bobbing 3 cm, pitched down 12 degrees.
+core::Pose handheldTruth(int i) {
+  const double s = i / 40.0;
+  const double yaw = glm::radians(-12.0 + 24.0 * s);
+  const double pitch = glm::radians(-12.0);
+  const glm::dvec3 eye(4.6 - 1.6 * s, 2.0 + 0.4 * s, 1.3 + 0.03 * std::sin(6.0 * s));
+  // Looking towards -x (the pillar and the west wall).
+  const glm::dvec3 fwd(-std::cos(yaw) * std::cos(pitch), std::sin(yaw) * std::cos(pitch), std::sin(pitch));
+  return test::SyntheticRoom::lookAlong(eye, fwd);
+}
+}  // namespace
+
+TEST(Superimposer, HandheldTracksSixDegreesOfFreedomWithoutAPrior) {
+  test::SyntheticRoom room;
+  mapping::SuperimposeOptions o;
+  o.mode = mapping::SuperimposeMode::Handheld;
+  mapping::Superimposer sup(o, nullptr);
+  double sumSq = 0, maxErr = 0, maxAngle = 0;
+  int n = 0;
+  for (int i = 0; i <= 40; ++i) {
+    const core::Pose truth = handheldTruth(i);
+    core::ImageU8 rgb;
+    core::ImageF depth;
+    room.render(truth, 100 + i, rgb, depth);
+    const mapping::DepthFrame frame = mapping::prepareDepthFrame(depth, room.intrinsics);
+    const auto features = mapping::extractFeatures(rgb, frame);
+    // The first frame anchors the map at its true pose, so errors are in the room's frame.
+    auto r = sup.add(i, frame, features, i == 0 ? std::optional<core::Pose>(truth) : std::nullopt, std::nullopt);
+    ASSERT_TRUE(r) << r.message();
+    if (i > 0) EXPECT_NE(r->guessSource, "odometry");
+    const double e = core::Pose::translationDistance(r->worldFromCamera, truth);
+    sumSq += e * e;
+    ++n;
+    maxErr = std::max(maxErr, e);
+    maxAngle = std::max(maxAngle, glm::degrees(core::Pose::rotationAngle(r->worldFromCamera, truth)));
+  }
+  const double rms = std::sqrt(sumSq / n);
+  std::printf("[ measured ] hand-held: RMS %.4f m, max %.4f m, max %.3f deg over %d frames\n", rms, maxErr, maxAngle, n);
+  // Depth noise 1.5 mm at 1 m over thousands of point-to-plane pairs per frame: each keyframe hop
+  // adds well under a millimetre; ten hops stay far below the 1 cm.
+  EXPECT_LT(rms, 0.01);
+  EXPECT_LT(maxAngle, 0.5);
+}
+
+TEST(Superimposer, RobotModeCorrectsABiasedOdometryPriorAgainstTheGrid) {
+  test::SyntheticRoom room;
+  auto field = mapping::LikelihoodField::create(room.grid());
+  ASSERT_TRUE(field) << field.message();
+  mapping::SuperimposeOptions o;
+  o.mode = mapping::SuperimposeMode::Robot;
+  mapping::Superimposer sup(o, std::make_shared<const mapping::LikelihoodField>(std::move(*field)));
+  // Camera 0.1 m ahead of the base, 1.0 m up, pitched 10 degrees down.
+  const core::Pose mount = test::SyntheticRoom::lookAlong(
+      {0.1, 0.0, 1.0}, {std::cos(glm::radians(10.0)), 0.0, -std::sin(glm::radians(10.0))});
+  mapping::FloorDetectorOptions fo;
+  fo.expectedUp = mount.inverse().rotate({0.0, 0.0, 1.0});
+  double sumSq = 0, maxAngle = 0;
+  int n = 0, floors = 0;
+  for (int i = 0; i <= 30; ++i) {
+    const core::Pose base = core::Pose::fromXYYaw(4.8 - 0.05 * i, 2.2 + 0.01 * i, glm::radians(180.0 - 0.8 * i));
+    const core::Pose truth = base * mount;
+    // Odometry off by a growing bias: 2 % of the distance and 0.5 degree per metre, plus 1 cm.
+    const double travelled = 0.051 * i;
+    const core::Pose odo = core::Pose::fromXYYaw(0.01 + 0.02 * travelled, -0.01, glm::radians(0.5 * travelled)) * base;
+    core::ImageU8 rgb;
+    core::ImageF depth;
+    room.render(truth, 500 + i, rgb, depth);
+    const mapping::DepthFrame frame = mapping::prepareDepthFrame(depth, room.intrinsics);
+    auto floor = mapping::detectFloor(frame, fo);
+    if (floor) ++floors;
+    auto r = sup.add(i, frame, mapping::extractFeatures(rgb, frame), odo * mount,
+                     floor ? std::optional<mapping::FloorPlane>(*floor) : std::nullopt);
+    ASSERT_TRUE(r) << r.message();
+    EXPECT_EQ(r->guessSource, i == 0 ? "first frame" : "odometry");
+    if (i > 0) EXPECT_GT(r->mapPairs, 50) << "frame " << i;
+    if (i == 0) continue;  // the first frame is placed at its prior, by definition
+    const double e = core::Pose::translationDistance(r->worldFromCamera, truth);
+    sumSq += e * e;
+    ++n;
+    maxAngle = std::max(maxAngle, glm::degrees(core::Pose::rotationAngle(r->worldFromCamera, truth)));
+  }
+  const double rms = std::sqrt(sumSq / n);
+  std::printf("[ measured ] robot mode: RMS %.4f m, max %.3f deg; floor found in %d of 31 frames\n", rms, maxAngle, floors);
+  EXPECT_EQ(floors, 31);
+  // The prior is off by 1-4 cm and up to 0.8 degrees; the grid (5 cm cells) and the first frame's
+  // 1.4 cm offset (kept by frame-to-frame terms) bound what the solve can recover.
+  EXPECT_LT(rms, 0.02);
+  EXPECT_LT(maxAngle, 0.5);
+}
