@@ -44,7 +44,6 @@ const std::vector<Room>& rooms() {
       {"Dear ImGui", std::regex(R"(^(imgui|backends/imgui))"), {"app/editor/"}},
       {"OpenXR", std::regex(R"(^openxr/)"), {"app/xr/", "engine/xr/"}},
       {"CLI11", std::regex(R"(^CLI/)"), {"app/"}},
-      {"Ceres", std::regex(R"(^ceres/)"), {"mapping/"}},
   };
   return r;
 }
