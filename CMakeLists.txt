@@ -37,6 +37,10 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+# VTK is found once here, with every component any target uses: its imported targets are
+# directory-scoped, and a second find_package(VTK) in a sibling directory fails on VTK 9.1's
+# optional targets (VTK::mpi, VTK::jsoncpp). mapping/eval and bench link the components they need.
+find_package(VTK COMPONENTS CommonCore CommonDataModel RenderingCore RenderingOpenGL2 QUIET)
 
 # Modules in dependency order (see ARCHITECTURE.md).
 foreach(module engine/core engine/io engine/render engine/building engine/sim

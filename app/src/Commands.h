@@ -89,6 +89,14 @@ struct EvalTrajArgs {
 };
 int runEvalTraj(const EvalTrajArgs& args);
 
+struct EvalMapArgs {
+  std::filesystem::path mapDir;  // bundle written by `bsvr map`
+  std::filesystem::path truth;   // `bsvr building generate` folder (truth.glb, grid.yaml)
+  double maxDistance = 0.2;      // m, outlier cut of the cloud-to-mesh distance
+  double coverageRadius = 0.03;  // m
+};
+int runEvalMap(const EvalMapArgs& args);
+
 struct MapArgs {
   std::filesystem::path recording, out;
   std::string mode = "auto";  // robot | handheld | auto (robot when odometry.txt exists)

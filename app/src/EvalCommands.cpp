@@ -1,7 +1,9 @@
-// app: `bsvr eval traj` — the TUM benchmark's ATE/RPE of an estimated trajectory, as JSON on stdout.
+// app: `bsvr eval traj` — the TUM benchmark's ATE/RPE of an estimated trajectory, as JSON on stdout;
+// `bsvr eval map` — a map bundle against the building's truth mesh and grid, as JSON on stdout.
 #include <cstdio>
 
 #include "Commands.h"
+#include "bsvr/mapping/eval/MapEval.h"
 #include "bsvr/mapping/eval/TrajectoryEval.h"
 
 namespace bsvr::app {
@@ -20,6 +22,16 @@ int runEvalTraj(const EvalTrajArgs& args) {
   if (args.scale && args.noAlign) return error("bsvr eval traj: --scale and --no-align exclude each other");
 
   auto result = mapping::evaluateTrajectoryFiles(args.estimated, args.groundTruth, options);
+  if (!result) return error(result.message());
+  std::printf("%s\n", mapping::toJson(*result).c_str());
+  return 0;
+}
+
+int runEvalMap(const EvalMapArgs& args) {
+  mapping::MapEvalOptions options;
+  options.maxDistance = args.maxDistance;
+  options.coverageRadius = args.coverageRadius;
+  auto result = mapping::evaluateMapFiles(args.mapDir, args.truth, options);
   if (!result) return error(result.message());
   std::printf("%s\n", mapping::toJson(*result).c_str());
   return 0;

@@ -120,6 +120,18 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"s", "f"}));
   evalTraj->add_flag("--no-align", evt.noAlign, "no alignment: both trajectories are in one frame");
   evalTraj->add_flag("--interpolate", evt.interpolate, "interpolate GT at EST's timestamps instead of nearest association");
+  // eval map
+  EvalMapArgs evm;
+  CLI::App* evalMap = evalCmd->add_subcommand(
+      "map", "Map bundle against the building's truth: cloud-to-mesh distance, wall/floor coverage, laser-height check; prints JSON");
+  evalMap->add_option("MAPDIR", evm.mapDir, "map bundle folder written by `bsvr map`")->required();
+  evalMap->add_option("--truth", evm.truth, "`bsvr building generate` output folder (truth.glb, grid.yaml)")->required();
+  evalMap->add_option("--max-distance", evm.maxDistance, "outlier cut of the point-to-mesh distance, m")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  evalMap->add_option("--coverage-radius", evm.coverageRadius, "a truth surface sample is covered by a point this close, m")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
 
   // map
   MapArgs mapArgs;
@@ -148,6 +160,7 @@ int main(int argc, char** argv) {
   if (viewCmd->parsed()) return runView(view);
   if (demoCmd->parsed()) return runDemo(demo);
   if (evalTraj->parsed()) return runEvalTraj(evt);
+  if (evalMap->parsed()) return runEvalMap(evm);
   if (mapCmd->parsed()) return runMap(mapArgs);
   if (capture->parsed()) {
     if (!capStart.empty()) {

@@ -1,5 +1,5 @@
-// `bsvr eval traj` as a user meets it: JSON on stdout for good files, one message naming the file and
-// line for a malformed one.
+// `bsvr eval traj` and `bsvr eval map` as a user meets them: JSON on stdout for good input, one
+// message naming the file (and line) for a malformed or missing one.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,8 +10,15 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
 
 #include "TestSupport.h"
+#include "bsvr/core/Mesh.h"
+#include "bsvr/core/PointCloud.h"
+#include "bsvr/io/Gltf.h"
+#include "bsvr/io/Ply.h"
 #include "bsvr/io/Tum.h"
 
 namespace fs = std::filesystem;
@@ -110,4 +117,90 @@ TEST(EvalCli, MalformedFileGivesOneMessageWithFileAndLine) {
   const EvalCmd missing = runEval(q(dir / "est.txt") + " " + q(dir / "absent.txt"), dir);
   EXPECT_EQ(missing.code, 1);
   EXPECT_NE(missing.err.find("absent.txt"), std::string::npos) << missing.err;
+}
+
+namespace {
+EvalCmd runEvalMapCmd(const std::string& args, const fs::path& dir) {
+  const fs::path errFile = dir / "stderr.txt";
+  const std::string cmd = "\"" BSVR_EXE "\" eval map " + args + " 2>\"" + errFile.string() + "\"";
+  EvalCmd r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream e(errFile);
+  r.err.assign(std::istreambuf_iterator<char>(e), {});
+  return r;
+}
+
+// A 2 m x 2 m x 2.5 m room (floor and four walls) as truth.glb, and a cloud on a 5 cm lattice on
+// the walls and floor, 1 cm inside the room and at least 0.1 m from the edges: every point is
+// exactly 1 cm from the truth.
+void writeRoomBundle(const fs::path& mapDir, const fs::path& truthDir) {
+  fs::create_directories(mapDir);
+  fs::create_directories(truthDir);
+  struct Face {
+    glm::vec3 o, u, v, inward;
+  };
+  const std::vector<Face> faces = {{{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0, 0, 1}},
+                                   {{0, 0, 0}, {0, 2, 0}, {0, 0, 2.5f}, {1, 0, 0}},
+                                   {{2, 0, 0}, {0, 0, 2.5f}, {0, 2, 0}, {-1, 0, 0}},
+                                   {{0, 0, 0}, {0, 0, 2.5f}, {2, 0, 0}, {0, 1, 0}},
+                                   {{0, 2, 0}, {2, 0, 0}, {0, 0, 2.5f}, {0, -1, 0}}};
+  bsvr::core::Mesh mesh;
+  bsvr::core::PointCloud cloud;
+  for (const Face& f : faces) {
+    const auto b = static_cast<std::uint32_t>(mesh.positions.size());
+    mesh.positions.insert(mesh.positions.end(), {f.o, f.o + f.u, f.o + f.u + f.v, f.o + f.v});
+    mesh.indices.insert(mesh.indices.end(), {b, b + 1, b + 2, b, b + 2, b + 3});
+    const float lu = glm::length(f.u), lv = glm::length(f.v);
+    for (float a = 0.1f; a <= lu - 0.1f; a += 0.05f)
+      for (float c = 0.1f; c <= lv - 0.1f; c += 0.05f)
+        cloud.positions.push_back(f.o + (a / lu) * f.u + (c / lv) * f.v + 0.01f * f.inward);
+  }
+  mesh.computeNormals();
+  bsvr::core::Model model;
+  model.addMeshNode(mesh, "room");
+  ASSERT_TRUE(bsvr::io::writeGltf(model, truthDir / "truth.glb"));
+  ASSERT_TRUE(bsvr::io::writePly(cloud, mapDir / "cloud.ply"));
+}
+}  // namespace
+
+TEST(EvalCli, MapPrintsDistanceAndCoverageJson) {
+  const fs::path dir = bsvr::test::scratchDir();
+  writeRoomBundle(dir / "map", dir / "truth");
+  const EvalCmd r = runEvalMapCmd(q(dir / "map") + " --truth " + q(dir / "truth"), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << r.out;
+  const int n = j["cloud_points"].get<int>();
+  EXPECT_GT(n, 5000);
+  EXPECT_EQ(j["truth_triangles"].get<int>(), 10);
+  EXPECT_NEAR(j["distance"]["rms"].get<double>(), 0.01, 1e-6);
+  EXPECT_NEAR(j["distance"]["max"].get<double>(), 0.01, 1e-6);
+  EXPECT_EQ(j["distance"]["outliers"].get<int>(), 0);
+  EXPECT_DOUBLE_EQ(j["distance"]["within_2cm"].get<double>(), 1.0);
+  EXPECT_GT(j["coverage"]["walls"]["samples"].get<int>(), 0);
+  EXPECT_TRUE(j["laser_height"]["map_grid"].is_null());  // the bundle has no grid
+
+  // An outlier cut below 1 cm makes every point an outlier.
+  const EvalCmd cut = runEvalMapCmd(q(dir / "map") + " --truth " + q(dir / "truth") + " --max-distance 0.005", dir);
+  ASSERT_EQ(cut.code, 0) << cut.err;
+  const auto k = nlohmann::json::parse(cut.out, nullptr, false);
+  ASSERT_FALSE(k.is_discarded()) << cut.out;
+  EXPECT_EQ(k["distance"]["outliers"].get<int>(), n);
+  EXPECT_DOUBLE_EQ(k["options"]["max_distance"].get<double>(), 0.005);
+}
+
+TEST(EvalCli, MapWithoutCloudGivesOneMessage) {
+  const fs::path dir = bsvr::test::scratchDir();
+  writeRoomBundle(dir / "map", dir / "truth");
+  fs::remove(dir / "map" / "cloud.ply");
+  const EvalCmd r = runEvalMapCmd(q(dir / "map") + " --truth " + q(dir / "truth"), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_NE(r.err.find("cloud.ply"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }

@@ -12,7 +12,7 @@
 #include "SimTestSupport.h"
 #include "TestSupport.h"
 #include "bsvr/io/Image.h"
-#include "bsvr/sim/Equirectangular.h"
+#include "bsvr/core/Equirectangular.h"
 
 namespace bsvr::sim {
 namespace {
@@ -20,7 +20,7 @@ using namespace testing;
 
 TEST(Equirectangular, ConventionOfRobotPlatform) {
   const int w = 1024, h = 512;
-  auto px = [&](glm::dvec3 d) { return equirectPixel(d, w, h); };
+  auto px = [&](glm::dvec3 d) { return core::equirectPixel(d, w, h); };
   EXPECT_NEAR(px({1, 0, 0}).x, 512.0, 1e-9);   // forward: centre column
   EXPECT_NEAR(px({1, 0, 0}).y, 256.0, 1e-9);   // horizon: middle row
   EXPECT_NEAR(px({0, 1, 0}).x, 256.0, 1e-9);   // left: azimuth +90 deg, left of the centre
@@ -29,7 +29,7 @@ TEST(Equirectangular, ConventionOfRobotPlatform) {
   EXPECT_NEAR(px({0.3, 0.0, -1}).y, 256.0 + 256.0 * std::atan2(1, 0.3) / (std::numbers::pi / 2), 1e-9);
   for (double u : {0.5, 100.25, 700.0, 1023.5})
     for (double v : {0.5, 200.0, 511.5}) {
-      const glm::dvec2 back = px(equirectDirection(u, v, w, h));
+      const glm::dvec2 back = px(core::equirectDirection(u, v, w, h));
       EXPECT_NEAR(back.x, u, 1e-9);
       EXPECT_NEAR(back.y, v, 1e-9);
     }
@@ -70,7 +70,7 @@ Box predictedBox(const core::Pose& pano, glm::dvec2 c, double side, int w, int h
     const double s = -0.5 + i / 400.0;
     for (glm::dvec2 o : {glm::dvec2(s, -0.5), glm::dvec2(s, 0.5), glm::dvec2(-0.5, s), glm::dvec2(0.5, s)}) {
       const glm::dvec3 p(c + side * o, 0.001);
-      const glm::dvec2 q = equirectPixel(inv.apply(p), w, h) - glm::dvec2(0.5);
+      const glm::dvec2 q = core::equirectPixel(inv.apply(p), w, h) - glm::dvec2(0.5);
       b.u0 = std::min(b.u0, q.x);
       b.v0 = std::min(b.v0, q.y);
       b.u1 = std::max(b.u1, q.x);
@@ -105,7 +105,7 @@ TEST(Panorama, MarkersLandAtThePredictedPixelsWithoutSeams) {
     const Box want = predictedBox(pano, m, 0.2, 1024, 512);
     // Seed: the middle of the border ring's west side (one module of six in from the edge).
     const glm::dvec3 ring(m.x - 0.2 * (0.5 - 1.0 / 12.0), m.y, 0.001);
-    const glm::dvec2 seed = equirectPixel(pano.inverse().apply(ring), 1024, 512);
+    const glm::dvec2 seed = core::equirectPixel(pano.inverse().apply(ring), 1024, 512);
     const Box got = darkBox(p->image, seed);
     SCOPED_TRACE(::testing::Message() << "marker at " << m.x << "," << m.y << ": found u " << got.u0 << ".." << got.u1
                                       << " v " << got.v0 << ".." << got.v1 << ", predicted u " << want.u0 << ".."
@@ -133,11 +133,11 @@ TEST(Panorama, MarkersLandAtThePredictedPixelsWithoutSeams) {
   std::size_t ns = 0, ni = 0;
   for (int v = 0; v < a.height; ++v)
     for (int u = 0; u < a.width; ++u) {
-      const glm::dvec3 d = equirectDirection(u + 0.5, v + 0.5, a.width, a.height);
+      const glm::dvec3 d = core::equirectDirection(u + 0.5, v + 0.5, a.width, a.height);
       bool nearSeam = false;
       for (int dv = -1; dv <= 1; ++dv)
         for (int du = -1; du <= 1; ++du)
-          nearSeam |= faceOf(equirectDirection(u + du + 0.5, v + dv + 0.5, a.width, a.height)) != faceOf(d);
+          nearSeam |= faceOf(core::equirectDirection(u + du + 0.5, v + dv + 0.5, a.width, a.height)) != faceOf(d);
       const int ub = (u + a.width / 8) % a.width;
       double diff = 0;
       for (int ch = 0; ch < 3; ++ch) diff += std::abs(a.at(u, v, ch) - bimg.at(ub, v, ch));

@@ -12,7 +12,7 @@
 #include "bsvr/io/MapServer.h"
 #include "bsvr/render/PinholeProjection.h"
 #include "bsvr/render/Renderer.h"
-#include "bsvr/sim/Equirectangular.h"
+#include "bsvr/core/Equirectangular.h"
 #include "KinectNoise.h"
 
 namespace bsvr::sim {
@@ -361,7 +361,7 @@ core::Result<core::Panorama> SimulatedRobot::capturePanorama() {
   p.image = core::ImageU8(W, H, 3);
   std::vector<double> cosAz(W), sinAz(W);
   for (int c = 0; c < W; ++c) {
-    const glm::dvec3 d = equirectDirection(c + 0.5, H / 2.0, W, H);
+    const glm::dvec3 d = core::equirectDirection(c + 0.5, H / 2.0, W, H);
     cosAz[c] = d.x;
     sinAz[c] = d.y;
   }

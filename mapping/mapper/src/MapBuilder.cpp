@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <memory>
@@ -302,6 +303,50 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
   // --- the bundle ---
   core::PointCloud cloud = voxels.extract();
   report.points = cloud.size();
+  report.colours.fromRgbd = cloud.size();
+  if (!rec->panoramas.empty() && rec->hasCalibration && options.panoramas.enabled) {
+    // Panorama poses from the superimposed trajectory at their timestamps (interpolated between
+    // the two nearest superimposed frames), through the camera and panorama mounts.
+    std::vector<std::pair<double, core::Pose>> traj;
+    for (std::size_t i = 0; i < states.size(); ++i)
+      if (states[i].pose) traj.emplace_back(rec->frames[first + i].timestamp, *states[i].pose);
+    const core::Pose cameraToPanorama = rec->cameraMount.inverse() * rec->panoramaMount;
+    std::vector<PanoramaView> views;
+    std::size_t outside = 0;
+    for (const RecordingPanorama& pano : rec->panoramas) {
+      auto it = std::lower_bound(traj.begin(), traj.end(), pano.timestamp,
+                                 [](const auto& a, double t) { return a.first < t; });
+      std::optional<core::Pose> cam;
+      if (it != traj.end() && it != traj.begin()) {
+        const auto& a = *(it - 1);
+        const auto& b = *it;
+        if (b.first - a.first < 1.0)
+          cam = core::Pose::interpolate(a.second, b.second, (pano.timestamp - a.first) / (b.first - a.first));
+      } else if (it != traj.end() && std::abs(it->first - pano.timestamp) < 0.2) {
+        cam = it->second;
+      } else if (it == traj.end() && !traj.empty() && std::abs(traj.back().first - pano.timestamp) < 0.2) {
+        cam = traj.back().second;
+      }
+      if (!cam) {
+        ++outside;
+        continue;
+      }
+      views.push_back({pano.timestamp, pano.image, *cam * cameraToPanorama});
+    }
+    if (outside) report.warnings.push_back(std::to_string(outside) + " panoramas outside the superimposed trajectory");
+    PanoramaColourOptions po = options.panoramas;
+    po.pointSize = options.voxels.voxelSize;
+    const auto c0 = Clock::now();
+    auto colours = colourFromPanoramas(cloud, views, po, progress);
+    if (!colours) {
+      if (core::Status s = writeCheckpoint(); !s) return s.error();
+      return colours.error();
+    }
+    report.colourSeconds = seconds(c0, Clock::now());
+    report.colours = *colours;
+    for (const std::string& w : colours->warnings)
+      if (report.warnings.size() < 40) report.warnings.push_back(w);
+  }
   if (core::Status s = io::writePly(cloud, outDir / "cloud.ply"); !s) return s.error();
   std::vector<io::TumPose> trajectory;
   for (std::size_t i = 0; i < states.size(); ++i)
@@ -352,6 +397,8 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
   rj["timings"] = timesJson(report.times, report.frames);
   rj["wall_s"] = report.wallSeconds;
   rj["points"] = report.points;
+  rj["colour"] = {{"from_panorama", report.colours.fromPanorama}, {"from_rgbd", report.colours.fromRgbd},
+                  {"panoramas_used", report.colours.panoramasUsed}, {"seconds", report.colourSeconds}};
   rj["resumed"] = report.resumed;
   if (report.laserHeightOnOccupied) rj["laser_height_on_occupied"] = *report.laserHeightOnOccupied;
   if (report.ateRmse) {
@@ -373,6 +420,8 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
   mj["files"] = {{"cloud", "cloud.ply"}, {"trajectory", "trajectory.txt"}, {"report", "report.json"}};
   if (grid) mj["files"]["grid"] = "grid.yaml";
   mj["points"] = report.points;
+  mj["colour_sources"] = {{"panorama", report.colours.fromPanorama}, {"rgbd", report.colours.fromRgbd},
+                          {"panoramas_used", report.colours.panoramasUsed}};
   mj["parameters"] = {{"point_budget", so.pointBudget},       {"map_budget", so.mapBudget},
                       {"weights", {so.featureWeight, so.mapWeight, so.pointWeight}},
                       {"window", so.window},                   {"targets", so.targets},

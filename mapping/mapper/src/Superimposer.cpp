@@ -430,6 +430,24 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
       sumP += p.r * p.r;
       ++nP;
     }
+    // The odometry prior (robot mode): planar translation and yaw of the camera against the
+    // levelled guess.
+    if (robot && prior && o.priorWeight > 0) {
+      const double lever = o.priorSigmaXY / glm::radians(o.priorSigmaYawDegrees);
+      const Eigen::Vector3d dt = t - guess.translation();
+      Eigen::Matrix<double, 1, 6> jx = Eigen::Matrix<double, 1, 6>::Zero(), jy = jx, jw = jx;
+      // d t / d omega_z = z x t for the left increment about the world origin.
+      jx(2) = -t.y();
+      jx(3) = 1.0;
+      jy(2) = t.x();
+      jy(4) = 1.0;
+      jw(2) = lever;
+      const Eigen::Matrix3d dr = r * guess.linear().transpose();
+      const double dyaw = std::atan2(dr(1, 0), dr(0, 0));
+      accumulate(jx, dt.x(), o.priorWeight);
+      accumulate(jy, dt.y(), o.priorWeight);
+      accumulate(jw, lever * dyaw, o.priorWeight);
+    }
     result.rmsFeature = nF ? std::sqrt(sumF / nF) : 0.0;
     result.rmsMap = nM ? std::sqrt(sumM / nM) : 0.0;
     result.rmsPoint = nP ? std::sqrt(sumP / nP) : 0.0;

@@ -1,3 +1,3 @@
 bsvr_test(NAME mapping_eval_tests
-  SOURCES TrajectoryEvalTest.cpp
+  SOURCES TrajectoryEvalTest.cpp MapEvalTest.cpp
   LIBS bsvr_mapping_eval bsvr_io)

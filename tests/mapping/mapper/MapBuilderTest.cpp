@@ -30,7 +30,9 @@ const core::Pose& mount() {
   return m;
 }
 
-// A robot drive through the room: frames at 10 Hz, odometry biased as wheel odometry is.
+// A robot drive through the room: frames at 10 Hz. odometry.txt is what `bsvr capture` writes
+// there — the localiser's estimate on the grid: no drift, but centimetre errors that change slowly
+// (here about 1.5 cm and 0.3 degrees, smooth over a second or so).
 fs::path writeRecording(const fs::path& dir, int frames) {
   test::SyntheticRoom room;
   auto writer = mapping::RecordingWriter::create(dir);
@@ -48,8 +50,10 @@ fs::path writeRecording(const fs::path& dir, int frames) {
   EXPECT_TRUE((*writer)->writeCalibration(cal));
   for (int i = 0; i < frames; ++i) {
     const core::Pose base = core::Pose::fromXYYaw(4.8 - 0.05 * i, 2.2 + 0.01 * i, glm::radians(180.0 - 0.8 * i));
-    const double travelled = 0.051 * i;
-    const core::Pose odo = core::Pose::fromXYYaw(0.02 * travelled, 0.0, glm::radians(0.5 * travelled)) * base;
+    const double t = 0.1 * i;
+    const core::Pose error = core::Pose::fromXYYaw(0.015 * std::sin(2.1 * t + 0.3), 0.012 * std::cos(1.7 * t + 1.1),
+                                                   glm::radians(0.3 * std::sin(1.3 * t + 2.0)));
+    const core::Pose odo = error * base;
     core::RgbdFrame f;
     f.timestamp = 100.0 + 0.1 * i;
     room.render(base * mount(), 900 + i, f.rgb, f.depth);
@@ -94,12 +98,15 @@ TEST(MapBuilder, RobotRecordingGivesABundleThatMatchesTheTruth) {
   for (const char* f : {"map.json", "cloud.ply", "grid.yaml", "grid.pgm", "trajectory.txt", "report.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_FALSE(fs::exists(out / "checkpoint"));
-  // Trajectory against the truth: the odometry was off by up to 2.5 cm and 0.6 degrees.
+  // Trajectory against the truth: the localiser's poses were off by up to 2 cm and 0.3 degrees.
   ASSERT_TRUE(report->ateRmse && report->ateRmseUnaligned);
   std::printf("[ measured ] ATE %.4f m aligned, %.4f m unaligned; %zu points; laser height on occupied %.3f\n",
               *report->ateRmse, *report->ateRmseUnaligned, report->points, report->laserHeightOnOccupied.value_or(-1));
   EXPECT_LT(*report->ateRmse, 0.01);
-  EXPECT_LT(*report->ateRmseUnaligned, 0.015);
+  // Unaligned, the poses keep part of the localiser's error (1.4 cm RMS here): the grid term
+  // only holds them within half a 5 cm cell (SuperimposeOptions::priorWeight explains the weak
+  // pull towards the localiser that long recordings need).
+  EXPECT_LT(*report->ateRmseUnaligned, 0.02);
   // The fused cloud lies on the room's surfaces and lines up with the grid at the laser height.
   auto cloud = io::readPly(out / "cloud.ply");
   ASSERT_TRUE(cloud) << cloud.message();

@@ -65,6 +65,7 @@ TEST(Superimposer, RobotModeCorrectsABiasedOdometryPriorAgainstTheGrid) {
   ASSERT_TRUE(field) << field.message();
   mapping::SuperimposeOptions o;
   o.mode = mapping::SuperimposeMode::Robot;
+  o.priorWeight = 0.0;  // a drifting wheel odometry is a guess only, not a pose to be pulled to
   mapping::Superimposer sup(o, std::make_shared<const mapping::LikelihoodField>(std::move(*field)));
   // Camera 0.1 m ahead of the base, 1.0 m up, pitched 10 degrees down.
   const core::Pose mount = test::SyntheticRoom::lookAlong(

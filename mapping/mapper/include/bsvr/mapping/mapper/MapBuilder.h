@@ -6,7 +6,7 @@
 //
 // The map bundle (OUT/, written at the end through temporaries, so a cancelled run never leaves a
 // half-written bundle):
-//   map.json       version, units "m", "z_up": true, frame (the grid map's world frame in robot mode,
+//   map.json       version, units "m", "z_up": true, colour sources, frame (the grid map's world frame in robot mode,
 //                  the first camera's frame in hand-held mode), source recording, parameters, counts
 //   cloud.ply      fused voxels: binary, x y z, red green blue, nx ny nz
 //   grid.pgm/yaml  the recording's occupancy grid (robot mode)
@@ -26,6 +26,7 @@
 
 #include "bsvr/core/Progress.h"
 #include "bsvr/core/Result.h"
+#include "bsvr/mapping/mapper/PanoramaColouring.h"
 #include "bsvr/mapping/mapper/Superimposer.h"
 #include "bsvr/mapping/mapper/VoxelMap.h"
 #include "bsvr/mapping/rgbd/DepthFrame.h"
@@ -42,6 +43,7 @@ struct MapOptions {
   FloorDetectorOptions floor;
   SuperimposeOptions superimpose;  // its mode is set from `mode`
   VoxelMapOptions voxels;
+  PanoramaColourOptions panoramas;  // recordings with panoramas.txt and calibration.json
   std::size_t firstFrame = 0, maxFrames = 0;  // 0 = to the end
   std::size_t checkpointEvery = 200;          // frames; 0 = never
   bool resume = false;                        // continue from OUT/checkpoint when there is one
@@ -64,6 +66,8 @@ struct MapReport {
   StageTimes times;
   double wallSeconds = 0;
   std::size_t points = 0;           // in cloud.ply
+  ColourSources colours;            // how many points took their colour from a panorama / RGB-D
+  double colourSeconds = 0.0;
   // Laser-height check (robot mode with a grid): share of fused points within the band around the
   // laser height whose cell, or a neighbour, is occupied in the grid.
   std::optional<double> laserHeightOnOccupied;

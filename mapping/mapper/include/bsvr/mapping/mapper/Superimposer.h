@@ -39,6 +39,13 @@ enum class SuperimposeMode { Robot, Handheld };
 struct SuperimposeOptions {
   SuperimposeMode mode = SuperimposeMode::Robot;
   double featureWeight = 1.0, mapWeight = 0.5, pointWeight = 1.0;
+  // The odometry prior as a weak fourth term (robot mode, when a prior is given): the feature and
+  // point terms are relative to keyframes, so on their own the keyframe chain random-walks, and
+  // the grid term only holds it to within a grid cell; the localiser's pose is noisy but unbiased.
+  // Cost priorWeight * (|dt|^2 + (priorSigmaXY / priorSigmaYaw)^2 dyaw^2), in the same m^2 units as
+  // the per-term mean squared errors.
+  double priorWeight = 0.05;
+  double priorSigmaXY = 0.02, priorSigmaYawDegrees = 0.5;
   // F_s: RANSAC on the pooled matches to every keyframe of the window.
   int ransacIterations = 200;
   double ransacThreshold = 0.03;  // metres

@@ -1,11 +1,11 @@
-#include "bsvr/sim/Equirectangular.h"
+#include "bsvr/core/Equirectangular.h"
 
 #include <glm/geometric.hpp>
 
 #include <cmath>
 #include <numbers>
 
-namespace bsvr::sim {
+namespace bsvr::core {
 
 glm::dvec3 equirectDirection(double u, double v, int width, int height) {
   const double az = std::numbers::pi * (1.0 - 2.0 * u / width);
@@ -23,4 +23,4 @@ glm::dvec2 equirectPixel(const glm::dvec3& d, int width, int height) {
   return {u, v};
 }
 
-}  // namespace bsvr::sim
+}  // namespace bsvr::core

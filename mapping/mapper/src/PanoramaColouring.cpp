@@ -1,0 +1,90 @@
+#include "bsvr/mapping/mapper/PanoramaColouring.h"
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/constants.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "bsvr/core/Equirectangular.h"
+#include "bsvr/io/Image.h"
+
+namespace bsvr::mapping {
+
+core::Result<ColourSources> colourFromPanoramas(core::PointCloud& cloud, const std::vector<PanoramaView>& views,
+                                               const PanoramaColourOptions& o, core::Progress& progress) {
+  ColourSources sources;
+  if (!o.enabled || views.empty() || cloud.empty()) {
+    sources.fromRgbd = cloud.size();
+    return sources;
+  }
+  std::vector<glm::u8vec3> colours = cloud.colors;
+  colours.resize(cloud.size(), glm::u8vec3(128));
+  std::vector<float> best(cloud.size(), std::numeric_limits<float>::infinity());
+  const int bw = std::max(16, o.rangeBufferWidth), bh = bw / 2;
+  const double pixelAngle = 2.0 * glm::pi<double>() / bw;
+  std::vector<float> range(static_cast<std::size_t>(bw) * bh);
+  std::vector<std::uint32_t> near;
+  progress.begin("map: colouring from panoramas", views.size());
+  for (std::size_t vi = 0; vi < views.size(); ++vi) {
+    if (progress.cancelled()) return core::fail("mapping::colourFromPanoramas(): cancelled");
+    const PanoramaView& view = views[vi];
+    const core::Pose inv = view.worldFromPanorama.inverse();
+    const glm::dvec3 centre = view.worldFromPanorama.translation();
+    near.clear();
+    for (std::uint32_t i = 0; i < cloud.size(); ++i)
+      if (glm::length(glm::dvec3(cloud.positions[i]) - centre) < o.maxDistance) near.push_back(i);
+    if (near.empty()) {
+      progress.set(vi + 1);
+      continue;
+    }
+    auto image = io::readImage(view.image);
+    if (!image || image->channels < 3 || image->width != 2 * image->height) {
+      sources.warnings.push_back(image ? view.image.string() + ": not a 2:1 RGB equirectangular image"
+                                       : image.message());
+      progress.set(vi + 1);
+      continue;
+    }
+    ++sources.panoramasUsed;
+    // The range buffer: every nearby point splatted over the pixels its voxel covers.
+    std::fill(range.begin(), range.end(), std::numeric_limits<float>::infinity());
+    for (std::uint32_t i : near) {
+      const glm::dvec3 d = inv.apply(glm::dvec3(cloud.positions[i]));
+      const double r = glm::length(d);
+      if (r < 1e-3) continue;
+      const glm::dvec2 px = core::equirectPixel(d, bw, bh);
+      const int rad = std::min(4, static_cast<int>(std::ceil(0.5 * o.pointSize / (r * pixelAngle))));
+      const int cu = static_cast<int>(px.x), cv = static_cast<int>(px.y);
+      for (int dv = -rad; dv <= rad; ++dv) {
+        const int v = cv + dv;
+        if (v < 0 || v >= bh) continue;
+        for (int du = -rad; du <= rad; ++du) {
+          const int u = ((cu + du) % bw + bw) % bw;
+          float& z = range[static_cast<std::size_t>(v) * bw + u];
+          z = std::min(z, static_cast<float>(r));
+        }
+      }
+    }
+    for (std::uint32_t i : near) {
+      const glm::dvec3 d = inv.apply(glm::dvec3(cloud.positions[i]));
+      const double r = glm::length(d);
+      if (r < 1e-3 || r >= best[i]) continue;
+      const glm::dvec2 px = core::equirectPixel(d, bw, bh);
+      const int u = std::clamp(static_cast<int>(px.x), 0, bw - 1), v = std::clamp(static_cast<int>(px.y), 0, bh - 1);
+      if (r > range[static_cast<std::size_t>(v) * bw + u] + o.occlusionTolerance + o.occlusionRelative * r) continue;
+      const glm::dvec2 full = core::equirectPixel(d, image->width, image->height);
+      const int x = std::clamp(static_cast<int>(full.x), 0, image->width - 1);
+      const int y = std::clamp(static_cast<int>(full.y), 0, image->height - 1);
+      colours[i] = {image->at(x, y, 0), image->at(x, y, 1), image->at(x, y, 2)};
+      best[i] = static_cast<float>(r);
+    }
+    progress.set(vi + 1);
+  }
+  progress.end();
+  for (float b : best) (std::isfinite(b) ? sources.fromPanorama : sources.fromRgbd) += 1;
+  cloud.colors = std::move(colours);
+  return sources;
+}
+
+}  // namespace bsvr::mapping
