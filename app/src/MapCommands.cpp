@@ -75,11 +75,12 @@ int runMap(const MapArgs& args) {
   std::printf("; %zu keyframes%s\n", r.keyframes,
               r.mode == "robot" ? (", " + std::to_string(r.noFloor) + " without a floor in view").c_str() : "");
   const double n = static_cast<double>(std::max<std::size_t>(1, r.frames));
-  std::printf("  ms per frame: load %.1f, prepare %.1f, floor %.1f, features %.1f, superimpose %.1f, fuse %.1f "
-              "(total %.1f: %.1f frames/s)\n",
+  std::printf("  ms per frame (summed per stage; decoding runs beside superimposing): load %.1f, prepare %.1f, floor "
+              "%.1f, features %.1f, superimpose %.1f, fuse %.1f\n",
               1e3 * r.times.load / n, 1e3 * r.times.prepare / n, 1e3 * r.times.floor / n, 1e3 * r.times.features / n,
-              1e3 * r.times.superimpose / n, 1e3 * r.times.fuse / n, 1e3 * r.times.total() / n,
-              r.times.total() > 0 ? n / r.times.total() : 0.0);
+              1e3 * r.times.superimpose / n, 1e3 * r.times.fuse / n);
+  if (r.frameLoopSeconds > 0 && !r.resumed)
+    std::printf("  %.1f frames/s (%.1f ms per frame, wall)\n", n / r.frameLoopSeconds, 1e3 * r.frameLoopSeconds / n);
   std::printf("  cloud: %zu points", r.points);
   if (r.laserHeightOnOccupied) std::printf(", %.1f %% of laser-height points on occupied cells", 100 * *r.laserHeightOnOccupied);
   std::printf("\n");

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <future>
 #include <memory>
 
 #include "bsvr/core/Log.h"
@@ -232,11 +233,40 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     if (report.warnings.size() < 20) report.warnings.push_back(message);
     spdlog::warn("map: frame {} skipped: {}", first + rel, message);
   };
+  // Decoding and preparing frame k + 1 (PNG decode, points and normals, ORB) runs on a second
+  // thread while frame k is superimposed and fused: the two halves take similar time, and the
+  // preparation is a pure function of the frame, so the map does not depend on the overlap.
+  struct Prefetch {
+    std::size_t rel = 0;
+    StageTimes times;
+    std::future<core::Result<Prepared>> result;
+  };
+  std::optional<Prefetch> prefetch;
+  const auto loopStart = Clock::now();
+  const std::size_t loopFirst = next;
+  auto startPrefetch = [&](std::size_t rel) {
+    prefetch.emplace();
+    prefetch->rel = rel;
+    Prefetch* pf = &*prefetch;
+    pf->result = std::async(std::launch::async, [&prepare, rel, pf]() { return prepare(rel, pf->times); });
+  };
   for (; next < report.frames; ++next) {
     if (progress.cancelled()) break;
     const std::size_t rel = next;
     const RecordingFrame& f = rec->frames[first + rel];
-    auto p = prepare(rel, report.times);
+    std::optional<core::Result<Prepared>> prepared;
+    if (prefetch && prefetch->rel == rel) {
+      prepared.emplace(prefetch->result.get());
+      report.times.load += prefetch->times.load;
+      report.times.prepare += prefetch->times.prepare;
+      report.times.features += prefetch->times.features;
+      prefetch.reset();
+    } else {
+      prefetch.reset();  // (waits for a stale one)
+      prepared.emplace(prepare(rel, report.times));
+    }
+    if (rel + 1 < report.frames) startPrefetch(rel + 1);
+    auto& p = *prepared;
     if (!p) {
       const std::string m = p.message();
       skip(rel, m.find("no usable depth") != std::string::npos ? "no depth"
@@ -268,6 +298,12 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
       progress.set(next + 1);
       continue;
     }
+    spdlog::debug("map: frame {} ({}): guess {}, {} feature matches / {} inliers, {} point + {} grid pairs, {} iterations, "
+                  "rms feature {:.4f} point {:.4f} grid {:.4f}, moved {:.3f} m / {:.2f} deg from the guess{}",
+                  first + rel, f.timestamp, r->guessSource, r->featureMatches, r->featureInliers, r->pointPairs, r->mapPairs,
+                  r->iterations, r->rmsFeature, r->rmsPoint, r->rmsMap,
+                  core::Pose::translationDistance(r->worldFromCamera, r->initialGuess),
+                  glm::degrees(core::Pose::rotationAngle(r->worldFromCamera, r->initialGuess)), r->keyframe ? ", keyframe" : "");
     ++report.guessSources[r->guessSource];
     if (r->keyframe) ++report.keyframes;
     states[rel].pose = r->worldFromCamera;
@@ -281,6 +317,8 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
       --next;
     }
   }
+  prefetch.reset();
+  report.frameLoopSeconds = seconds(loopStart, Clock::now());
   if (progress.cancelled()) {
     if (core::Status s = writeCheckpoint(); !s) return s.error();
     progress.end();
@@ -396,6 +434,9 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
                   {"no_floor", report.noFloor}, {"keyframes", report.keyframes}, {"guess", report.guessSources}};
   rj["timings"] = timesJson(report.times, report.frames);
   rj["wall_s"] = report.wallSeconds;
+  rj["frame_loop_s"] = report.frameLoopSeconds;
+  if (report.frameLoopSeconds > 0)
+    rj["frames_per_s"] = static_cast<double>(report.frames - loopFirst) / report.frameLoopSeconds;
   rj["points"] = report.points;
   rj["colour"] = {{"from_panorama", report.colours.fromPanorama}, {"from_rgbd", report.colours.fromRgbd},
                   {"panoramas_used", report.colours.panoramasUsed}, {"seconds", report.colourSeconds}};

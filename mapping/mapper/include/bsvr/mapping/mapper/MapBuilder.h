@@ -63,7 +63,8 @@ struct MapReport {
   std::size_t noFloor = 0;          // robot mode: frames whose z/pitch/roll came from the prior
   std::size_t keyframes = 0;
   std::map<std::string, std::size_t> guessSources;
-  StageTimes times;
+  StageTimes times;                 // per stage, summed (decoding overlaps superimposing)
+  double frameLoopSeconds = 0;      // wall time of the per-frame loop: frames / this = frames/s
   double wallSeconds = 0;
   std::size_t points = 0;           // in cloud.ply
   ColourSources colours;            // how many points took their colour from a panorama / RGB-D
