@@ -21,3 +21,26 @@ add_executable(bench_route_capture RouteCaptureBench.cpp)
 target_link_libraries(bench_route_capture PRIVATE bsvr_mapping_capture bsvr_mapping_route bsvr_sim bsvr_building bsvr_io benchmark::benchmark)
 target_compile_definitions(bench_route_capture PRIVATE BSVR_EXTERNAL_DATA_DIR="${BSVR_EXTERNAL_DATA}"
                            BSVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BSVR_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+# bench_mapper_peers (issue 4): bsvr's mapper against Open3D's RGB-D odometry + scalable TSDF and
+# OpenCV contrib's RgbdICPOdometry on the same frames (read through mapping/rgbd). Either peer is
+# left out, with a STATUS line, when its library is not installed; bsvr alone still builds.
+find_package(Open3D QUIET)
+find_package(OpenCV QUIET COMPONENTS core rgbd)
+add_executable(bench_mapper_peers MapperPeersBench.cpp)
+target_link_libraries(bench_mapper_peers PRIVATE bsvr_mapping_mapper bsvr_mapping_rgbd bsvr_mapping_eval bsvr_io bsvr_core)
+if(Open3D_FOUND)
+  target_link_libraries(bench_mapper_peers PRIVATE Open3D::Open3D)
+  target_compile_definitions(bench_mapper_peers PRIVATE BSVR_BENCH_WITH_OPEN3D=1)
+else()
+  message(STATUS "bench_mapper_peers: Open3D not found (Debian libopen3d-dev), the Open3D peer is left out")
+endif()
+if(OpenCV_FOUND AND TARGET opencv_rgbd)
+  target_include_directories(bench_mapper_peers SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  # By file, not by target: opencv_rgbd's link interface drags in opencv_viz, whose VTK dependencies
+  # clash at generate time with the VTK imported above for bench_render_points (VTK::mpi, VTK::jsoncpp).
+  target_link_libraries(bench_mapper_peers PRIVATE $<TARGET_FILE:opencv_rgbd> $<TARGET_FILE:opencv_core>)
+  target_compile_definitions(bench_mapper_peers PRIVATE BSVR_BENCH_WITH_OPENCV_RGBD=1)
+else()
+  message(STATUS "bench_mapper_peers: OpenCV rgbd (libopencv-contrib-dev) not found, the OpenCV peer is left out")
+endif()

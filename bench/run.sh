@@ -53,3 +53,19 @@ if [[ -x "$build/bench/bench_route_capture" ]]; then
   echo
   "$build/bench/bench_route_capture" "${@:2}"
 fi
+
+# Issue 4: the mapper against Open3D (RGB-D odometry + scalable TSDF) and OpenCV rgbd
+# (RgbdICPOdometry), on the real TUM sequence and on a `bsvr capture` recording when one is given
+# (BSVR_BENCH_RECORDING, e.g. /tmp/recp7; first 200 frames). Sequential, each run twice.
+if [[ -x "$build/bench/bench_mapper_peers" ]]; then
+  tum="$here/../../shared/data/tum/rgbd_dataset_freiburg1_rpy"
+  if [[ -d "$tum" ]]; then
+    echo
+    "$build/bench/bench_mapper_peers" "$tum" --repeat 2 || echo "bench_mapper_peers: $tum: failed (exit $?)"
+  fi
+  if [[ -n "${BSVR_BENCH_RECORDING:-}" ]]; then
+    echo
+    "$build/bench/bench_mapper_peers" "$BSVR_BENCH_RECORDING" --max-frames 200 --repeat 2 ||
+      echo "bench_mapper_peers: $BSVR_BENCH_RECORDING: failed (exit $?)"
+  fi
+fi
