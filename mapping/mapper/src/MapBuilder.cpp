@@ -242,6 +242,10 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     std::future<core::Result<Prepared>> result;
   };
   std::optional<Prefetch> prefetch;
+  std::future<double> fusing;  // seconds spent fusing the previous frame
+  auto waitFuse = [&]() {
+    if (fusing.valid()) report.times.fuse += fusing.get();
+  };
   const auto loopStart = Clock::now();
   const std::size_t loopFirst = next;
   auto startPrefetch = [&](std::size_t rel) {
@@ -307,17 +311,26 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     ++report.guessSources[r->guessSource];
     if (r->keyframe) ++report.keyframes;
     states[rel].pose = r->worldFromCamera;
-    auto t1 = Clock::now();
-    voxels.integrate(p->depth, p->loaded.rgb, r->worldFromCamera);
-    report.times.fuse += seconds(t1, Clock::now());
+    // Fusion runs beside the next frame's superimposition (which never reads the voxel map); one
+    // fusion at a time keeps the integration order, so the map is the same as a sequential run's.
+    waitFuse();
+    auto frameData = std::make_shared<Prepared>(std::move(*p));
+    const core::Pose pose = r->worldFromCamera;
+    fusing = std::async(std::launch::async, [&voxels, frameData, pose]() {
+      const auto t = Clock::now();
+      voxels.integrate(frameData->depth, frameData->loaded.rgb, pose);
+      return seconds(t, Clock::now());
+    });
     progress.set(next + 1);
     if (options.checkpointEvery && (next + 1) % options.checkpointEvery == 0 && next + 1 < report.frames) {
+      waitFuse();
       ++next;  // the checkpoint records frames [0, next) as done
       if (core::Status s = writeCheckpoint(); !s) return s.error();
       --next;
     }
   }
   prefetch.reset();
+  waitFuse();
   report.frameLoopSeconds = seconds(loopStart, Clock::now());
   if (progress.cancelled()) {
     if (core::Status s = writeCheckpoint(); !s) return s.error();
