@@ -102,7 +102,7 @@ struct MapArgs {
   std::string mode = "auto";  // robot | handheld | auto (robot when odometry.txt exists)
   bool resume = false;
   std::optional<std::string> intrinsics;  // fx,fy,cx,cy[,k1,k2,p1,p2,k3]
-  std::size_t firstFrame = 0, maxFrames = 0;
+  std::size_t firstFrame = 0, maxFrames = 0, frameStride = 1;
   std::size_t checkpointEvery = 200;
 };
 int runMap(const MapArgs& args);

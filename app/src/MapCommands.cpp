@@ -39,6 +39,7 @@ int runMap(const MapArgs& args) {
   options.resume = args.resume;
   options.firstFrame = args.firstFrame;
   options.maxFrames = args.maxFrames;
+  options.frameStride = args.frameStride;
   options.checkpointEvery = args.checkpointEvery;
   std::error_code ec;
   if (!args.resume && fs::exists(args.out) && !fs::is_empty(args.out, ec))

@@ -148,6 +148,7 @@ int main(int argc, char** argv) {
   mapCmd->add_option("--intrinsics", mapArgs.intrinsics, "fx,fy,cx,cy[,k1,k2,p1,p2,k3] when there is no calibration.json");
   mapCmd->add_option("--first-frame", mapArgs.firstFrame, "skip the frames before this index")->capture_default_str();
   mapCmd->add_option("--max-frames", mapArgs.maxFrames, "process at most this many frames (0 = all)")->capture_default_str();
+  mapCmd->add_option("--frame-stride", mapArgs.frameStride, "use every n-th frame")->capture_default_str()->check(CLI::PositiveNumber);
   mapCmd->add_option("--checkpoint-every", mapArgs.checkpointEvery, "frames between checkpoints (0 = none)")
       ->capture_default_str();
 

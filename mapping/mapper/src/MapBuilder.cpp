@@ -94,9 +94,11 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
 
   // The frames to process.
   const std::size_t first = std::min(options.firstFrame, rec->frames.size());
-  const std::size_t last =
-      options.maxFrames ? std::min(rec->frames.size(), first + options.maxFrames) : rec->frames.size();
-  report.frames = last - first;
+  const std::size_t stride = std::max<std::size_t>(1, options.frameStride);
+  const std::size_t available = (rec->frames.size() - first + stride - 1) / stride;
+  report.frames = options.maxFrames ? std::min(available, options.maxFrames) : available;
+  // Recording index of the rel-th processed frame.
+  auto at = [&](std::size_t rel) { return first + rel * stride; };
   if (report.frames == 0) return core::fail("{}: {}: the recording has no frames", kFn, recordingDir.string());
 
   // The grid (robot mode, M_s and the laser-height check).
@@ -131,7 +133,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
   std::size_t next = 0;  // relative to `first`
 
   auto prepare = [&](std::size_t rel, StageTimes& t) -> core::Result<Prepared> {
-    const RecordingFrame& f = rec->frames[first + rel];
+    const RecordingFrame& f = rec->frames[at(rel)];
     auto t0 = Clock::now();
     auto loaded = loadFrame(*rec, f);
     auto t1 = Clock::now();
@@ -159,7 +161,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     try {
       std::ifstream in(statePath);
       st = nlohmann::json::parse(in);
-      if (st.at("version").get<int>() != kCheckpointVersion || st.at("first").get<std::size_t>() != first ||
+      if (st.at("version").get<int>() != kCheckpointVersion || st.at("first").get<std::size_t>() != first || st.value("stride", std::size_t{1}) != stride ||
           st.at("frames").get<std::size_t>() != report.frames || st.at("mode").get<std::string>() != report.mode)
         return core::fail("{}: {}: checkpoint is for another run (frames, mode or version differ); remove it or run "
                           "without --resume",
@@ -181,7 +183,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
         if (k >= states.size() || !states[k].pose) continue;
         auto p = prepare(k, scratch);
         if (!p) return core::fail("{}: resuming: keyframe {}: {}", kFn, k, p.message());
-        superimposer.addKeyframe(first + k, p->depth, p->features, *states[k].pose);
+        superimposer.addKeyframe(at(k), p->depth, p->features, *states[k].pose);
       }
       superimposer.setHistory(prev, lastPose);
       report.noFloor = st.at("no_floor").get<std::size_t>();
@@ -199,6 +201,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     nlohmann::json st;
     st["version"] = kCheckpointVersion;
     st["first"] = first;
+    st["stride"] = stride;
     st["frames"] = report.frames;
     st["mode"] = report.mode;
     st["next"] = next;
@@ -207,7 +210,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
       sj[std::to_string(i)] = states[i].pose ? poseJson(*states[i].pose) : nlohmann::json(states[i].skipped);
     st["states"] = sj;
     std::vector<std::size_t> kf;
-    for (std::size_t k : superimposer.keyframeIndices()) kf.push_back(k - first);
+    for (std::size_t k : superimposer.keyframeIndices()) kf.push_back((k - first) / stride);
     st["keyframes"] = kf;
     st["previous"] = superimposer.previousPose() ? poseJson(*superimposer.previousPose()) : nlohmann::json();
     st["last"] = superimposer.lastPose() ? poseJson(*superimposer.lastPose()) : nlohmann::json();
@@ -231,7 +234,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
   auto skip = [&](std::size_t rel, const std::string& reason, const std::string& message) {
     states[rel].skipped = reason;
     if (report.warnings.size() < 20) report.warnings.push_back(message);
-    spdlog::warn("map: frame {} skipped: {}", first + rel, message);
+    spdlog::warn("map: frame {} skipped: {}", at(rel), message);
   };
   // Decoding and preparing frame k + 1 (PNG decode, points and normals, ORB) runs on a second
   // thread while frame k is superimposed and fused: the two halves take similar time, and the
@@ -257,7 +260,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
   for (; next < report.frames; ++next) {
     if (progress.cancelled()) break;
     const std::size_t rel = next;
-    const RecordingFrame& f = rec->frames[first + rel];
+    const RecordingFrame& f = rec->frames[at(rel)];
     std::optional<core::Result<Prepared>> prepared;
     if (prefetch && prefetch->rel == rel) {
       prepared.emplace(prefetch->result.get());
@@ -284,7 +287,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     if (mode == SuperimposeMode::Robot) {
       auto t0 = Clock::now();
       FloorDetectorOptions fo = floorOptions;
-      fo.seed = floorOptions.seed + first + rel;
+      fo.seed = floorOptions.seed + at(rel);
       auto fl = detectFloor(p->depth, fo);
       report.times.floor += seconds(t0, Clock::now());
       if (fl)
@@ -295,7 +298,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     std::optional<core::Pose> prior;
     if (mode == SuperimposeMode::Robot && f.odometryBase) prior = *f.odometryBase * rec->cameraMount;
     auto t0 = Clock::now();
-    auto r = superimposer.add(first + rel, p->depth, p->features, prior, floor);
+    auto r = superimposer.add(at(rel), p->depth, p->features, prior, floor);
     report.times.superimpose += seconds(t0, Clock::now());
     if (!r) {
       skip(rel, "failed match", r.message());
@@ -304,7 +307,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     }
     spdlog::debug("map: frame {} ({}): guess {}, {} feature matches / {} inliers, {} point + {} grid pairs, {} iterations, "
                   "rms feature {:.4f} point {:.4f} grid {:.4f}, moved {:.3f} m / {:.2f} deg from the guess{}",
-                  first + rel, f.timestamp, r->guessSource, r->featureMatches, r->featureInliers, r->pointPairs, r->mapPairs,
+                  at(rel), f.timestamp, r->guessSource, r->featureMatches, r->featureInliers, r->pointPairs, r->mapPairs,
                   r->iterations, r->rmsFeature, r->rmsPoint, r->rmsMap,
                   core::Pose::translationDistance(r->worldFromCamera, r->initialGuess),
                   glm::degrees(core::Pose::rotationAngle(r->worldFromCamera, r->initialGuess)), r->keyframe ? ", keyframe" : "");
@@ -360,7 +363,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     // the two nearest superimposed frames), through the camera and panorama mounts.
     std::vector<std::pair<double, core::Pose>> traj;
     for (std::size_t i = 0; i < states.size(); ++i)
-      if (states[i].pose) traj.emplace_back(rec->frames[first + i].timestamp, *states[i].pose);
+      if (states[i].pose) traj.emplace_back(rec->frames[at(i)].timestamp, *states[i].pose);
     const core::Pose cameraToPanorama = rec->cameraMount.inverse() * rec->panoramaMount;
     std::vector<PanoramaView> views;
     std::size_t outside = 0;
@@ -401,7 +404,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
   if (core::Status s = io::writePly(cloud, outDir / "cloud.ply"); !s) return s.error();
   std::vector<io::TumPose> trajectory;
   for (std::size_t i = 0; i < states.size(); ++i)
-    if (states[i].pose) trajectory.push_back({rec->frames[first + i].timestamp, *states[i].pose});
+    if (states[i].pose) trajectory.push_back({rec->frames[at(i)].timestamp, *states[i].pose});
   if (core::Status s = io::writeTumTrajectory(outDir / "trajectory.txt", trajectory); !s) return s.error();
   if (grid)
     if (core::Status s = io::writeMapYaml(*grid, outDir / "grid.yaml"); !s) return s.error();

@@ -318,9 +318,12 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
   const std::vector<int> cols = robot ? std::vector<int>{2, 3, 4} : std::vector<int>{0, 1, 2, 3, 4, 5};
   const int n = static_cast<int>(cols.size());
   const double cosNormal = std::cos(glm::radians(o.maxNormalAngleDegrees));
-  Eigen::Isometry3d pose = guess;
+  // One Gauss-Newton solve from `start`; `res` receives the counts and residuals, `out` the pose.
+  auto solveFrom = [&](const Eigen::Isometry3d& start, SuperimposeResult& res,
+                       Eigen::Isometry3d& out) -> std::optional<core::Error> {
+  Eigen::Isometry3d pose = start;
   for (int it = 0; it < o.maxIterations; ++it) {
-    result.iterations = it + 1;
+    res.iterations = it + 1;
     const Eigen::Matrix3d r = pose.linear();
     const Eigen::Vector3d t = pose.translation();
     Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n, n);
@@ -397,9 +400,9 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
       pRes.push_back({pw, nq, nq.dot(pw - bestK->points[bestI].cast<double>())});
     }
 
-    result.featureInliers = static_cast<int>(fRes.size());
-    result.mapPairs = static_cast<int>(mRes.size());
-    result.pointPairs = static_cast<int>(pRes.size());
+    res.featureInliers = static_cast<int>(fRes.size());
+    res.mapPairs = static_cast<int>(mRes.size());
+    res.pointPairs = static_cast<int>(pRes.size());
     const double wF = fRes.empty() ? 0.0 : o.featureWeight / (3.0 * fRes.size());
     const double wM = mRes.empty() ? 0.0 : o.mapWeight / mRes.size();
     const double wP = pRes.empty() ? 0.0 : o.pointWeight / pRes.size();
@@ -448,11 +451,10 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
       accumulate(jy, dt.y(), o.priorWeight);
       accumulate(jw, lever * dyaw, o.priorWeight);
     }
-    result.rmsFeature = nF ? std::sqrt(sumF / nF) : 0.0;
-    result.rmsMap = nM ? std::sqrt(sumM / nM) : 0.0;
-    result.rmsPoint = nP ? std::sqrt(sumP / nP) : 0.0;
+    res.rmsFeature = nF ? std::sqrt(sumF / nF) : 0.0;
+    res.rmsMap = nM ? std::sqrt(sumM / nM) : 0.0;
+    res.rmsPoint = nP ? std::sqrt(sumP / nP) : 0.0;
     if (nP < o.minPointPairs && nF < o.minFeatureInliers) {
-      coast();
       return core::fail("{}: frame {}: too few correspondences ({} point pairs, {} feature inliers)", kFn, frameIndex,
                         nP, nF);
     }
@@ -461,13 +463,33 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
     for (int c = 0; c < n; ++c) h(c, c) += 1e-6 * trace / n + 1e-12;
     const Eigen::VectorXd dx = h.ldlt().solve(-g);
     if (!dx.allFinite()) {
-      coast();
       return core::fail("{}: frame {}: degenerate normal equations", kFn, frameIndex);
     }
     Eigen::Matrix<double, 6, 1> delta = Eigen::Matrix<double, 6, 1>::Zero();
     for (int c = 0; c < n; ++c) delta(cols[c]) = dx(c);
     pose = applyIncrement(delta, pose);
     if (delta.norm() < o.convergedStep) break;
+  }
+  out = pose;
+  return std::nullopt;
+  };
+  Eigen::Isometry3d pose = guess;
+  if (auto err = solveFrom(guess, result, pose)) {
+    coast();
+    return *err;
+  }
+  // A hand-held frame with few feature inliers (motion blur, a fast turn) has an unreliable RANSAC
+  // guess: solve from the constant-velocity prediction too and keep the better-aligned result.
+  if (!prior && ransacPose && predicted && result.featureInliers < o.weakFeatureInliers) {
+    SuperimposeResult alt = result;
+    Eigen::Isometry3d altPose;
+    if (!solveFrom(toEigen(*predicted), alt, altPose) && alt.pointPairs >= 0.8 * result.pointPairs &&
+        alt.rmsPoint < result.rmsPoint) {
+      alt.guessSource = "constant velocity (better than the features' guess)";
+      alt.initialGuess = toPose(toEigen(*predicted));
+      result = alt;
+      pose = altPose;
+    }
   }
 
   const core::Pose solved = toPose(pose);

@@ -16,6 +16,7 @@
 #include "bsvr/io/Image.h"
 #include "bsvr/io/MapServer.h"
 #include "bsvr/io/Ply.h"
+#include "bsvr/io/Tum.h"
 #include "bsvr/mapping/capture/RecordingWriter.h"
 #include "bsvr/mapping/mapper/MapBuilder.h"
 #include "bsvr/mapping/mapper/MapJob.h"
@@ -207,4 +208,21 @@ TEST(MapBuilder, BadFramesAreSkippedAndCountedAndNoUsableFrameIsAnError) {
   ASSERT_FALSE(none);
   EXPECT_NE(none.message().find("no usable frame"), std::string::npos) << none.message();
   EXPECT_FALSE(fs::exists(dir / "blank-map/cloud.ply"));
+}
+
+TEST(MapBuilder, FrameStrideAndRangeSelectTheFrames) {
+  const fs::path dir = test::scratchDir();
+  const fs::path rec = writeRecording(dir / "rec", 12);
+  mapping::MapOptions o;
+  o.firstFrame = 1;
+  o.frameStride = 3;  // frames 1, 4, 7, 10
+  core::SilentProgress progress;
+  auto r = mapping::buildMap(rec, dir / "map", o, progress);
+  ASSERT_TRUE(r) << r.message();
+  EXPECT_EQ(r->frames, 4u);
+  EXPECT_EQ(r->used, 4u);
+  auto traj = io::readTumTrajectory(dir / "map/trajectory.txt");
+  ASSERT_TRUE(traj) << traj.message();
+  ASSERT_EQ(traj->size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR((*traj)[i].timestamp, 100.1 + 0.3 * i, 1e-6);
 }

@@ -45,6 +45,7 @@ struct MapOptions {
   VoxelMapOptions voxels;
   PanoramaColourOptions panoramas;  // recordings with panoramas.txt and calibration.json
   std::size_t firstFrame = 0, maxFrames = 0;  // 0 = to the end
+  std::size_t frameStride = 1;                // every n-th frame (a 30 Hz recording has plenty of overlap)
   std::size_t checkpointEvery = 200;          // frames; 0 = never
   bool resume = false;                        // continue from OUT/checkpoint when there is one
 };

@@ -50,6 +50,8 @@ struct SuperimposeOptions {
   int ransacIterations = 200;
   double ransacThreshold = 0.03;  // metres
   int minFeatureInliers = 12;
+  // Hand-held: below this many inliers the frame is also solved from the constant-velocity guess.
+  int weakFeatureInliers = 100;
   FeatureOptions features;
   // M_s: world points with |z - laserHeight| < laserBand, matched when within maxMapDistance.
   double laserHeight = 0.25, laserBand = 0.04;
