@@ -318,6 +318,7 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
   const std::vector<int> cols = robot ? std::vector<int>{2, 3, 4} : std::vector<int>{0, 1, 2, 3, 4, 5};
   const int n = static_cast<int>(cols.size());
   const double cosNormal = std::cos(glm::radians(o.maxNormalAngleDegrees));
+  bool tooFew = false;  // set when a solve fails for lack of correspondences
   // One Gauss-Newton solve from `start`; `res` receives the counts and residuals, `out` the pose.
   auto solveFrom = [&](const Eigen::Isometry3d& start, SuperimposeResult& res,
                        Eigen::Isometry3d& out) -> std::optional<core::Error> {
@@ -455,6 +456,7 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
     res.rmsMap = nM ? std::sqrt(sumM / nM) : 0.0;
     res.rmsPoint = nP ? std::sqrt(sumP / nP) : 0.0;
     if (nP < o.minPointPairs && nF < o.minFeatureInliers) {
+      tooFew = true;
       return core::fail("{}: frame {}: too few correspondences ({} point pairs, {} feature inliers)", kFn, frameIndex,
                         nP, nF);
     }
@@ -475,6 +477,18 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
   };
   Eigen::Isometry3d pose = guess;
   if (auto err = solveFrom(guess, result, pose)) {
+    if (robot && prior && tooFew) {
+      // Nothing in view overlaps the keyframes (after frames without depth, or facing a bare wall
+      // up close): the robot's localised pose is trusted and the frame starts a new keyframe, so
+      // the window does not go stale and every later frame fail too.
+      result.worldFromCamera = toPose(guess);
+      result.guessSource = "odometry (no overlap with the keyframes)";
+      s.previous = s.last;
+      s.last = result.worldFromCamera;
+      s.makeKeyframe(frameIndex, depth, features, result.worldFromCamera);
+      result.keyframe = true;
+      return result;
+    }
     coast();
     return *err;
   }

@@ -105,3 +105,42 @@ TEST(Superimposer, RobotModeCorrectsABiasedOdometryPriorAgainstTheGrid) {
   EXPECT_LT(rms, 0.02);
   EXPECT_LT(maxAngle, 0.5);
 }
+
+TEST(Superimposer, RobotModeRestartsFromTheLocalisedPoseWhenNothingOverlapsTheKeyframes) {
+  test::SyntheticRoom room;
+  auto field = mapping::LikelihoodField::create(room.grid());
+  ASSERT_TRUE(field) << field.message();
+  mapping::Superimposer sup({}, std::make_shared<const mapping::LikelihoodField>(std::move(*field)));
+  const core::Pose mount = test::SyntheticRoom::lookAlong(
+      {0.1, 0.0, 1.0}, {std::cos(glm::radians(10.0)), 0.0, -std::sin(glm::radians(10.0))});
+  auto frameAt = [&](const core::Pose& base, int seed) {
+    core::ImageU8 rgb;
+    core::ImageF depth;
+    room.render(base * mount, seed, rgb, depth);
+    mapping::DepthFrame f = mapping::prepareDepthFrame(depth, room.intrinsics);
+    auto features = mapping::extractFeatures(rgb, f);
+    return std::make_pair(std::move(f), std::move(features));
+  };
+  // Three frames looking west, then the robot is carried to the other end, facing the east wall
+  // from 0.45 m: only that wall in view (no floor), which no keyframe has seen.
+  std::size_t i = 0;
+  for (; i < 3; ++i) {
+    const core::Pose base = core::Pose::fromXYYaw(4.8 - 0.05 * i, 2.0, glm::pi<double>());
+    auto [f, feats] = frameAt(base, 40 + static_cast<int>(i));
+    ASSERT_TRUE(sup.add(i, f, feats, base * mount, std::nullopt));
+  }
+  const core::Pose far = core::Pose::fromXYYaw(5.45, 3.0, 0.0);
+  auto [f, feats] = frameAt(far, 50);
+  auto r = sup.add(i++, f, feats, far * mount, std::nullopt);
+  ASSERT_TRUE(r) << r.message();
+  EXPECT_EQ(r->guessSource, "odometry (no overlap with the keyframes)");
+  EXPECT_TRUE(r->keyframe);
+  EXPECT_LT(core::Pose::translationDistance(r->worldFromCamera, far * mount), 1e-9);
+  // The next frame there is superimposed normally against the new keyframe.
+  const core::Pose next = core::Pose::fromXYYaw(5.43, 3.0, 0.0);
+  auto [f2, feats2] = frameAt(next, 51);
+  auto r2 = sup.add(i, f2, feats2, next * mount, std::nullopt);
+  ASSERT_TRUE(r2) << r2.message();
+  EXPECT_EQ(r2->guessSource, "odometry");
+  EXPECT_GT(r2->pointPairs, 500);
+}

@@ -98,7 +98,9 @@ class Superimposer {
   // `floor` (robot mode) fixes z, pitch and roll. The first frame is placed at the prior (or the
   // identity) and becomes the first keyframe. Fails (the caller skips the frame and counts why) when
   // there are too few correspondences or the result is too far from its initial guess; the state is
-  // then unchanged except that the constant-velocity model coasts.
+  // then unchanged except that the constant-velocity model coasts. In robot mode a frame with too
+  // few correspondences (nothing in view overlaps the keyframes) is placed at the prior instead and
+  // starts a new keyframe (guessSource says so).
   core::Result<SuperimposeResult> add(std::size_t frameIndex, const DepthFrame& depth,
                                       const std::vector<Feature>& features, const std::optional<core::Pose>& prior,
                                       const std::optional<FloorPlane>& floor);
