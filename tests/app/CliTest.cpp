@@ -193,3 +193,41 @@ TEST(Cli, DemoWritesGroundTruthAndOverviews) {
   ASSERT_TRUE(model) << model.message();
   EXPECT_GT(model->triangleCount(), 100u);
 }
+
+TEST(Cli, MapRefusesBadInputWithOneClearMessage) {
+  const fs::path dir = bsvr::test::scratchDir();
+  fs::create_directories(dir / "empty");
+  // Not a recording: the missing list is named.
+  const CmdResult none = run("map \"" + (dir / "empty").string() + "\" --out \"" + (dir / "m1").string() + "\"");
+  EXPECT_EQ(none.code, 1) << none.output;
+  EXPECT_NE(none.output.find("rgb.txt"), std::string::npos) << none.output;
+  EXPECT_FALSE(fs::exists(dir / "m1/cloud.ply"));
+  // A malformed --intrinsics names the option.
+  fs::create_directories(dir / "rec/rgb");
+  { std::FILE* f = std::fopen((dir / "rec/rgb.txt").c_str(), "w"); std::fputs("1.0 rgb/1.png\n", f); std::fclose(f); }
+  { std::FILE* f = std::fopen((dir / "rec/depth.txt").c_str(), "w"); std::fputs("1.0 depth/1.png\n", f); std::fclose(f); }
+  const CmdResult bad = run("map \"" + (dir / "rec").string() + "\" --out \"" + (dir / "m2").string() + "\" --intrinsics 500,x");
+  EXPECT_EQ(bad.code, 1) << bad.output;
+  EXPECT_NE(bad.output.find("1.png"), std::string::npos) << bad.output;  // the image it needs for the size is missing
+  // An output folder with something in it is refused unless resuming.
+  fs::create_directories(dir / "full");
+  { std::FILE* f = std::fopen((dir / "full/old.txt").c_str(), "w"); std::fputs("x", f); std::fclose(f); }
+  const CmdResult full = run("map \"" + (dir / "rec").string() + "\" --out \"" + (dir / "full").string() + "\"");
+  EXPECT_EQ(full.code, 1) << full.output;
+  EXPECT_NE(full.output.find("not empty"), std::string::npos) << full.output;
+  const CmdResult mode = run("map \"" + (dir / "rec").string() + "\" --out \"" + (dir / "m3").string() + "\" --mode flying");
+  EXPECT_NE(mode.code, 0);
+  EXPECT_NE(mode.output.find("--mode"), std::string::npos) << mode.output;
+}
+
+TEST(Cli, MapOnTheRealTumSequenceWritesTheBundle) {
+  BSVR_REQUIRE_EXTERNAL("tum/rgbd_dataset_freiburg1_rpy/rgb.txt");
+  const fs::path dir = bsvr::test::scratchDir();
+  const fs::path seq = bsvr::test::externalDataDir() / "tum/rgbd_dataset_freiburg1_rpy";
+  const CmdResult m = run("map \"" + seq.string() + "\" --out \"" + (dir / "map").string() + "\" --max-frames 12");
+  ASSERT_EQ(m.code, 0) << m.output;
+  EXPECT_NE(m.output.find("handheld mode"), std::string::npos) << m.output;
+  EXPECT_NE(m.output.find("freiburg1"), std::string::npos) << m.output;  // the intrinsics' source is said
+  for (const char* f : {"map.json", "cloud.ply", "trajectory.txt", "report.json"}) EXPECT_TRUE(fs::exists(dir / "map" / f)) << f;
+  std::printf("%s", m.output.substr(m.output.find("bsvr map:")).c_str());
+}

@@ -433,7 +433,9 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
       auto ate = evaluateAte(trajectory, *gt);
       if (ate) {
         report.ateRmse = ate->translation.rmse;
-        if (ate->hasUnaligned) report.ateRmseUnaligned = ate->unaligned.rmse;
+        // Unaligned is meaningful only in robot mode (map frame = ground truth's frame); a hand-held
+        // map starts in its first camera's frame.
+        if (ate->hasUnaligned && mode == SuperimposeMode::Robot) report.ateRmseUnaligned = ate->unaligned.rmse;
         report.atePairs = ate->pairs;
       } else {
         report.warnings.push_back("ATE not computed: " + ate.message());
