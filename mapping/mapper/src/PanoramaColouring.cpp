@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "bsvr/core/Equirectangular.h"
 #include "bsvr/io/Image.h"
@@ -26,6 +27,15 @@ core::Result<ColourSources> colourFromPanoramas(core::PointCloud& cloud, const s
   const double pixelAngle = 2.0 * glm::pi<double>() / bw;
   std::vector<float> range(static_cast<std::size_t>(bw) * bh);
   std::vector<std::uint32_t> near;
+  // Points bucketed by 1 m cells once, so each panorama visits only the cells within its reach
+  // instead of the whole cloud (a building-scale map has tens of millions of points).
+  const double cell = 1.0;
+  auto key = [](std::int64_t x, std::int64_t y) { return (static_cast<std::uint64_t>(x + (1 << 20)) << 21) | static_cast<std::uint64_t>(y + (1 << 20)); };
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> buckets;
+  for (std::uint32_t i = 0; i < cloud.size(); ++i)
+    buckets[key(static_cast<std::int64_t>(std::floor(cloud.positions[i].x / cell)),
+                static_cast<std::int64_t>(std::floor(cloud.positions[i].y / cell)))]
+        .push_back(i);
   progress.begin("map: colouring from panoramas", views.size());
   for (std::size_t vi = 0; vi < views.size(); ++vi) {
     if (progress.cancelled()) return core::fail("mapping::colourFromPanoramas(): cancelled");
@@ -33,8 +43,18 @@ core::Result<ColourSources> colourFromPanoramas(core::PointCloud& cloud, const s
     const core::Pose inv = view.worldFromPanorama.inverse();
     const glm::dvec3 centre = view.worldFromPanorama.translation();
     near.clear();
-    for (std::uint32_t i = 0; i < cloud.size(); ++i)
-      if (glm::length(glm::dvec3(cloud.positions[i]) - centre) < o.maxDistance) near.push_back(i);
+    const auto reach = static_cast<std::int64_t>(std::ceil(o.maxDistance / cell));
+    const auto cx = static_cast<std::int64_t>(std::floor(centre.x / cell)), cy = static_cast<std::int64_t>(std::floor(centre.y / cell));
+    for (std::int64_t bx = cx - reach; bx <= cx + reach; ++bx)
+      for (std::int64_t by = cy - reach; by <= cy + reach; ++by) {
+        auto it = buckets.find(key(bx, by));
+        if (it == buckets.end()) continue;
+        for (std::uint32_t i : it->second)
+          if (glm::length(glm::dvec3(cloud.positions[i]) - centre) < o.maxDistance) near.push_back(i);
+      }
+    // Ascending point order, as a whole-cloud scan would visit them (the result does not depend on
+    // it, but the range buffer's ties are then resolved the same way every time).
+    std::sort(near.begin(), near.end());
     if (near.empty()) {
       progress.set(vi + 1);
       continue;
