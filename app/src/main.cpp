@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
 
   // eval traj
   EvalTrajArgs evt;
-  CLI::App* evalCmd = cli.add_subcommand("eval", "Accuracy against ground truth (TUM benchmark conventions)");
+  CLI::App* evalCmd = cli.add_subcommand("eval", "Accuracy against ground truth: trajectories (TUM benchmark conventions) and map bundles");
   evalCmd->require_subcommand(1);
   CLI::App* evalTraj = evalCmd->add_subcommand("traj", "ATE (after Horn/Umeyama alignment) and RPE of a TUM trajectory; prints JSON");
   evalTraj->add_option("EST", evt.estimated, "estimated trajectory, TUM format")->required();
