@@ -8,8 +8,6 @@
 #include "Commands.h"
 #include "bsvr/core/Log.h"
 #include "bsvr/core/Progress.h"
-#include "bsvr/io/Image.h"
-#include "bsvr/io/Tum.h"
 #include "bsvr/mapping/mapper/MapJob.h"
 #include "bsvr/mapping/rgbd/Recording.h"
 
@@ -25,14 +23,8 @@ int runMap(const MapArgs& args) {
   else if (args.mode != "auto")
     return error("bsvr map: --mode: expected robot, handheld or auto, got '" + args.mode + "'");
   if (args.intrinsics) {
-    // The image size comes from the recording's first colour image.
-    auto list = io::readTumList(args.recording / "rgb.txt");
-    if (!list) return error(list.message());
-    if (list->empty()) return error("bsvr map: " + (args.recording / "rgb.txt").string() + ": no frames listed");
-    auto first = io::readImage(args.recording / list->front().value);
-    if (!first) return error(first.message());
-    const int w = first->width, h = first->height;
-    auto k = mapping::parseIntrinsics(*args.intrinsics, w, h);
+    // The image size is taken from the recording's first colour image (openRecording).
+    auto k = mapping::parseIntrinsics(*args.intrinsics, 0, 0);
     if (!k) return error("bsvr map: --intrinsics: " + k.message());
     options.recording.intrinsics = *k;
   }

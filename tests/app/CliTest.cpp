@@ -208,7 +208,11 @@ TEST(Cli, MapRefusesBadInputWithOneClearMessage) {
   { std::FILE* f = std::fopen((dir / "rec/depth.txt").c_str(), "w"); std::fputs("1.0 depth/1.png\n", f); std::fclose(f); }
   const CmdResult bad = run("map \"" + (dir / "rec").string() + "\" --out \"" + (dir / "m2").string() + "\" --intrinsics 500,x");
   EXPECT_EQ(bad.code, 1) << bad.output;
-  EXPECT_NE(bad.output.find("1.png"), std::string::npos) << bad.output;  // the image it needs for the size is missing
+  EXPECT_NE(bad.output.find("--intrinsics"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("'x' is not a number"), std::string::npos) << bad.output;
+  const CmdResult stride = run("map \"" + (dir / "rec").string() + "\" --out \"" + (dir / "m4").string() + "\" --frame-stride 0");
+  EXPECT_NE(stride.code, 0);
+  EXPECT_NE(stride.output.find("--frame-stride"), std::string::npos) << stride.output;
   // An output folder with something in it is refused unless resuming.
   fs::create_directories(dir / "full");
   { std::FILE* f = std::fopen((dir / "full/old.txt").c_str(), "w"); std::fputs("x", f); std::fclose(f); }
@@ -230,4 +234,9 @@ TEST(Cli, MapOnTheRealTumSequenceWritesTheBundle) {
   EXPECT_NE(m.output.find("freiburg1"), std::string::npos) << m.output;  // the intrinsics' source is said
   for (const char* f : {"map.json", "cloud.ply", "trajectory.txt", "report.json"}) EXPECT_TRUE(fs::exists(dir / "map" / f)) << f;
   std::printf("%s", m.output.substr(m.output.find("bsvr map:")).c_str());
+  // Intrinsics given on the command line win over the folder name, and the output says so.
+  const CmdResult k = run("map \"" + seq.string() + "\" --out \"" + (dir / "map2").string() +
+                          "\" --max-frames 3 --intrinsics 517.3,516.5,318.6,255.3");
+  ASSERT_EQ(k.code, 0) << k.output;
+  EXPECT_NE(k.output.find("intrinsics from --intrinsics"), std::string::npos) << k.output;
 }

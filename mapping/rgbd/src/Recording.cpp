@@ -201,7 +201,8 @@ core::Result<core::CameraIntrinsics> parseIntrinsics(const std::string& text, in
   if (v.size() != 4 && v.size() != 9)
     return core::fail("{}: '{}': {} values; expected 4 (fx,fy,cx,cy) or 9 (with k1,k2,p1,p2,k3)", fn, text, v.size());
   if (!(v[0] > 0) || !(v[1] > 0)) return core::fail("{}: '{}': fx and fy must be positive", fn, text);
-  if (width <= 0 || height <= 0) return core::fail("{}: image size {}x{} is not positive", fn, width, height);
+  if (width < 0 || height < 0 || (width == 0) != (height == 0))
+    return core::fail("{}: image size {}x{} is not valid", fn, width, height);
   core::CameraIntrinsics k = core::CameraIntrinsics::pinhole(width, height, v[0], v[1], v[2], v[3]);
   if (v.size() == 9) {
     k.distortion.k1 = v[4];

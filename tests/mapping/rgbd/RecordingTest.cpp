@@ -169,6 +169,11 @@ TEST(Recording, ParsesIntrinsicsText) {
   EXPECT_NE(bad.message().find("cx 'abc' is not a number"), std::string::npos) << bad.message();
   EXPECT_FALSE(parseIntrinsics("517.3,516.5,318.6", 640, 480).ok());
   EXPECT_FALSE(parseIntrinsics("-1,516.5,318.6,255.3", 640, 480).ok());
+  // An unknown size (0 x 0) is left for openRecording(); a half-given one is an error.
+  auto unknown = parseIntrinsics("517.3,516.5,318.6,255.3", 0, 0);
+  ASSERT_TRUE(unknown) << unknown.message();
+  EXPECT_EQ(unknown->width, 0);
+  EXPECT_FALSE(parseIntrinsics("517.3,516.5,318.6,255.3", 640, 0).ok());
 }
 
 TEST(Recording, TumIntrinsicsForNames) {

@@ -66,6 +66,7 @@ core::Result<RgbdRecording> openRecording(const std::filesystem::path& dir, cons
 std::optional<core::CameraIntrinsics> tumIntrinsicsForName(const std::string& name);
 
 // Parses "fx,fy,cx,cy[,k1,k2,p1,p2,k3]" for an image of width x height; the error names the field.
+// A size of 0 x 0 means "not known yet": openRecording() takes it from the recording's first image.
 core::Result<core::CameraIntrinsics> parseIntrinsics(const std::string& text, int width, int height);
 
 // calibration.json as `bsvr capture` writes it (the inverse of RecordingWriter::writeCalibration).
