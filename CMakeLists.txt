@@ -44,7 +44,9 @@ find_package(VTK COMPONENTS CommonCore CommonDataModel RenderingCore RenderingOp
 
 # Modules in dependency order (see ARCHITECTURE.md).
 foreach(module engine/core engine/io engine/render engine/building engine/sim
-               mapping/grid mapping/route mapping/capture mapping/eval mapping/rgbd mapping/mapper app)
+               mapping/grid mapping/route mapping/capture mapping/eval mapping/rgbd mapping/mapper
+               mapping/polygon mapping/markers engine/scene
+               engine/hazards engine/physics engine/scenario app)
   if(EXISTS "${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()

@@ -107,6 +107,15 @@ struct MapArgs {
 };
 int runMap(const MapArgs& args);
 
+struct PlaceArgs {
+  std::filesystem::path mapDir, recording, targets, out;
+  std::string source = "panorama";  // panorama | rgbd | both
+  std::optional<std::string> dictionary;
+  std::optional<double> markerSize;
+  bool noFloorSnap = false;
+};
+int runPlace(const PlaceArgs& args);
+
 // The sample building shipped with the sources (assets/buildings/office).
 std::filesystem::path defaultBuilding();
 

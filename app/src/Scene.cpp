@@ -11,6 +11,8 @@
 #include "bsvr/io/Gltf.h"
 #include "bsvr/io/MeshImport.h"
 #include "bsvr/io/Ply.h"
+#include "bsvr/scene/Scene.h"
+#include "bsvr/scene/TargetModel.h"
 
 namespace bsvr::app {
 namespace fs = std::filesystem;
@@ -87,6 +89,46 @@ core::Status loadMarkers(const fs::path& path, SceneContent& scene) {
   return {};
 }
 
+// A map bundle folder: polygons.glb with residual.ply when `bsvr polygonize` has run (the simplified
+// map; the full cloud would hide it), else cloud.ply; other models and clouds at its top level too.
+core::Status loadMapFolder(const fs::path& dir, SceneContent& scene) {
+  const bool polygons = fs::exists(dir / "polygons.glb");
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string ext = lower(e.path().extension().string());
+    if (!e.is_regular_file() || !(ext == ".ply" || isModelExtension(ext))) continue;
+    if (polygons && e.path().filename() == "cloud.ply") continue;
+    files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  for (const fs::path& f : files)
+    if (core::Status s = loadFile(f, scene); !s) return s.error();
+  if (fs::exists(dir / "markers.json"))
+    if (core::Status s = loadMarkers(dir / "markers.json", scene); !s) return s.error();
+  if (scene.models.empty() && scene.clouds.empty())
+    return core::fail("bsvr: {}: folder holds no model (.glb/.gltf/...) or cloud (.ply)", dir.string());
+  return {};
+}
+
+// scene.json: its map bundle, and every target's model, normalised and placed at its pose.
+core::Status loadSceneFile(const fs::path& path, SceneContent& content) {
+  auto s = scene::readScene(path);
+  if (!s) return s.error();
+  std::error_code ec;
+  if (!fs::is_directory(s->mapDir, ec))
+    return core::fail("bsvr: {}: map: no such folder {}", path.string(), s->mapDir.string());
+  if (core::Status st = loadMapFolder(s->mapDir, content); !st) return st.error();
+  for (const scene::PlacedTarget& t : s->targets) {
+    auto prepared = scene::prepareTarget(t.spec);
+    if (!prepared) return core::fail("bsvr: {}: target {}: {}", path.string(), t.id, prepared.message());
+    core::Model model = std::move(prepared->model);
+    for (int root : model.roots) model.nodes[root].local = glm::mat4(t.pose.toMatrix()) * model.nodes[root].local;
+    content.models.emplace_back(t.id, std::move(model));
+  }
+  spdlog::info("loaded {}: map {} and {} targets", path.string(), s->mapDir.string(), s->targets.size());
+  return {};
+}
+
 }  // namespace
 
 core::Result<SceneContent> loadScene(const fs::path& input) {
@@ -94,18 +136,9 @@ core::Result<SceneContent> loadScene(const fs::path& input) {
   std::error_code ec;
   if (!fs::exists(input, ec)) return core::fail("bsvr: {}: no such file or folder", input.string());
   if (fs::is_directory(input)) {
-    std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(input)) {
-      const std::string ext = lower(e.path().extension().string());
-      if (e.is_regular_file() && (ext == ".ply" || isModelExtension(ext))) files.push_back(e.path());
-    }
-    std::sort(files.begin(), files.end());
-    for (const fs::path& f : files)
-      if (core::Status s = loadFile(f, scene); !s) return s.error();
-    if (fs::exists(input / "markers.json"))
-      if (core::Status s = loadMarkers(input / "markers.json", scene); !s) return s.error();
-    if (scene.models.empty() && scene.clouds.empty())
-      return core::fail("bsvr: {}: folder holds no model (.glb/.gltf/...) or cloud (.ply)", input.string());
+    if (core::Status s = loadMapFolder(input, scene); !s) return s.error();
+  } else if (lower(input.extension().string()) == ".json") {
+    if (core::Status s = loadSceneFile(input, scene); !s) return s.error();
   } else {
     if (core::Status s = loadFile(input, scene); !s) return s.error();
   }

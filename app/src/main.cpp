@@ -8,6 +8,8 @@
 #include <cstdio>
 
 #include "Commands.h"
+#include "MarkerCommands.h"
+#include "PolygonizeCommands.h"
 #include "Scene.h"
 #include "bsvr/core/Log.h"
 
@@ -42,7 +44,7 @@ int main(int argc, char** argv) {
   // render
   RenderArgs ren;
   CLI::App* render = cli.add_subcommand("render", "Render a model, point cloud or map folder offscreen to PNG");
-  render->add_option("input", ren.input, "file.glb|file.gltf|file.ply|... or a map folder")->required();
+  render->add_option("input", ren.input, "file.glb|file.gltf|file.ply|..., a map folder or a scene.json (`bsvr place`)")->required();
   render->add_option("--eye", ren.eye, "camera position X,Y,Z (default: framing the scene)");
   render->add_option("--target", ren.target, "point looked at X,Y,Z (default: scene centre)");
   render->add_option("--size", ren.size, "image size WxH")->capture_default_str();
@@ -152,6 +154,83 @@ int main(int argc, char** argv) {
   mapCmd->add_option("--checkpoint-every", mapArgs.checkpointEvery, "frames between checkpoints (0 = none)")
       ->capture_default_str();
 
+  // polygonize
+  PolygonizeArgs pga;
+  CLI::App* polygonizeCmd = cli.add_subcommand(
+      "polygonize", "Polygon map of a map bundle: planes as textured polygons with holes + a residual cloud; writes "
+                    "polygons.glb, residual.ply, polygons.json; prints JSON");
+  polygonizeCmd->add_option("MAPDIR", pga.mapDir, "map bundle folder written by `bsvr map` (cloud.ply)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  polygonizeCmd->add_option("--out", pga.out, "output folder (default MAPDIR)");
+  polygonizeCmd->add_option("--truth", pga.truth, "`bsvr building generate` folder: also measure surface RMS and wall/floor coverage")
+      ->check(CLI::ExistingDirectory);
+  polygonizeCmd->add_option("--voxel", pga.voxel, "downsample voxel for plane extraction, m")->capture_default_str()->check(CLI::PositiveNumber);
+  polygonizeCmd->add_option("--cell", pga.cell, "polygon raster cell, m")->capture_default_str()->check(CLI::PositiveNumber);
+  polygonizeCmd->add_option("--inlier-distance", pga.inlierDistance, "point-to-plane distance of an inlier, m")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  polygonizeCmd->add_option("--min-plane-points", pga.minPlanePoints, "planes with fewer inliers are dropped")->capture_default_str();
+  polygonizeCmd->add_option("--residual-voxel", pga.residualVoxel, "residual cloud averaged per voxel of this size, m (0 = all points)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  polygonizeCmd->add_option("--texel", pga.texel, "texture texel size, m")->capture_default_str()->check(CLI::PositiveNumber);
+  polygonizeCmd->add_option("--max-texture", pga.maxTexture, "texture size cap per polygon piece, texels a side")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  polygonizeCmd->add_flag("--no-texture", pga.noTexture, "vertex colours instead of baked textures");
+  polygonizeCmd->add_option("--sample-spacing", pga.sampleSpacing, "polygon surface sampling for --truth, m")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  polygonizeCmd->add_option("--threads", pga.threads, "worker threads (0 = all)")->capture_default_str()->check(CLI::NonNegativeNumber);
+
+  // markers
+  MarkersArgs markersArgs;
+  CLI::App* markersCmd = cli.add_subcommand(
+      "markers", "ArUco markers of a recording placed in the map frame (panoramas and/or RGB-D frames); prints JSON");
+  markersCmd->add_option("MAPDIR", markersArgs.mapDir, "map bundle (`bsvr map`, trajectory.txt)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  markersCmd->add_option("--recording", markersArgs.recording, "the recording the map was made from (panoramas, calibration)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  markersCmd->add_option("--truth", markersArgs.truth,
+                         "markers.json of a generated building: evaluate (grid.yaml next to it decides visibility)")
+      ->check(CLI::ExistingFile);
+  markersCmd->add_option("--out", markersArgs.out, "write the merged marker estimates (JSON)");
+  markersCmd->add_option("--dictionary", markersArgs.dictionary, "ArUco dictionary, e.g. DICT_4X4_50")->capture_default_str();
+  markersCmd->add_option("--size", markersArgs.size, "marker black-square side, m")->capture_default_str()->check(CLI::PositiveNumber);
+  markersCmd->add_option("--source", markersArgs.source, "where to look: panorama, rgbd or both")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"panorama", "rgbd", "both"}));
+  markersCmd->add_option("--max-range", markersArgs.maxRange, "detections farther than this are dropped, m")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  markersCmd->add_option("--rgbd-stride", markersArgs.rgbdStride, "every n-th RGB-D frame is searched")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  markersCmd->add_flag("--no-floor-snap", markersArgs.noFloorSnap, "markers are not on the floor: keep the PnP poses");
+
+  // place
+  PlaceArgs place;
+  CLI::App* placeCmd = cli.add_subcommand(
+      "place", "Operation targets: find the ArUco markers of a recording in the map and put the scanned models there");
+  placeCmd->add_option("MAPDIR", place.mapDir, "map bundle (`bsvr map`)")->required()->check(CLI::ExistingDirectory);
+  placeCmd->add_option("--recording", place.recording, "the recording the map was made from (panoramas, calibration)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  placeCmd->add_option("--targets", place.targets, "targets.json: marker id -> model, scale, physical properties")
+      ->required()
+      ->check(CLI::ExistingFile);
+  placeCmd->add_option("--out", place.out, "scene.json to write")->required();
+  placeCmd->add_option("--source", place.source, "where to look for markers: panorama, rgbd or both")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"panorama", "rgbd", "both"}));
+  placeCmd->add_option("--dictionary", place.dictionary, "ArUco dictionary (default: targets.json's, else DICT_4X4_50)");
+  placeCmd->add_option("--marker-size", place.markerSize, "black square side in metres (default: targets.json's, else 0.2)")
+      ->check(CLI::PositiveNumber);
+  placeCmd->add_flag("--no-floor-snap", place.noFloorSnap, "do not snap markers to the floor plane (markers not on the floor)");
+
   CLI11_PARSE(cli, argc, argv);
   bsvr::core::initLogging(logLevel);
 
@@ -163,6 +242,9 @@ int main(int argc, char** argv) {
   if (evalTraj->parsed()) return runEvalTraj(evt);
   if (evalMap->parsed()) return runEvalMap(evm);
   if (mapCmd->parsed()) return runMap(mapArgs);
+  if (placeCmd->parsed()) return runPlace(place);
+  if (markersCmd->parsed()) return runMarkers(markersArgs);
+  if (polygonizeCmd->parsed()) return runPolygonize(pga);
   if (capture->parsed()) {
     if (!capStart.empty()) {
       auto v = parseVec3(capStart, "--start");

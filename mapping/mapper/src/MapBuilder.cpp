@@ -364,29 +364,8 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     std::vector<std::pair<double, core::Pose>> traj;
     for (std::size_t i = 0; i < states.size(); ++i)
       if (states[i].pose) traj.emplace_back(rec->frames[at(i)].timestamp, *states[i].pose);
-    const core::Pose cameraToPanorama = rec->cameraMount.inverse() * rec->panoramaMount;
-    std::vector<PanoramaView> views;
     std::size_t outside = 0;
-    for (const RecordingPanorama& pano : rec->panoramas) {
-      auto it = std::lower_bound(traj.begin(), traj.end(), pano.timestamp,
-                                 [](const auto& a, double t) { return a.first < t; });
-      std::optional<core::Pose> cam;
-      if (it != traj.end() && it != traj.begin()) {
-        const auto& a = *(it - 1);
-        const auto& b = *it;
-        if (b.first - a.first < 1.0)
-          cam = core::Pose::interpolate(a.second, b.second, (pano.timestamp - a.first) / (b.first - a.first));
-      } else if (it != traj.end() && std::abs(it->first - pano.timestamp) < 0.2) {
-        cam = it->second;
-      } else if (it == traj.end() && !traj.empty() && std::abs(traj.back().first - pano.timestamp) < 0.2) {
-        cam = traj.back().second;
-      }
-      if (!cam) {
-        ++outside;
-        continue;
-      }
-      views.push_back({pano.timestamp, pano.image, *cam * cameraToPanorama});
-    }
+    std::vector<PanoramaView> views = panoramaViews(*rec, traj, &outside);
     if (outside) report.warnings.push_back(std::to_string(outside) + " panoramas outside the superimposed trajectory");
     PanoramaColourOptions po = options.panoramas;
     po.pointSize = options.voxels.voxelSize;

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <optional>
 #include <unordered_map>
 
 #include "bsvr/core/Equirectangular.h"
@@ -105,6 +107,60 @@ core::Result<ColourSources> colourFromPanoramas(core::PointCloud& cloud, const s
   for (float b : best) (std::isfinite(b) ? sources.fromPanorama : sources.fromRgbd) += 1;
   cloud.colors = std::move(colours);
   return sources;
+}
+
+std::vector<PanoramaView> panoramaViews(const RgbdRecording& recording,
+                                       const std::vector<std::pair<double, core::Pose>>& cameraTrajectory,
+                                       std::size_t* outside) {
+  const core::Pose cameraToPanorama = recording.cameraMount.inverse() * recording.panoramaMount;
+  const auto& traj = cameraTrajectory;
+  // Where the frames carry the robot's own estimate (odometry.txt), the superimposition's correction
+  // of it, worldFromBase(superimposed) * worldFromBase(own)^-1, changes slowly while the robot itself
+  // may be turning fast between two frames; so the correction is interpolated and applied to the
+  // panorama's own base estimate at its exact time.
+  std::map<double, core::Pose> ownBase;
+  for (const RecordingFrame& f : recording.frames)
+    if (f.odometryBase) ownBase.emplace(f.timestamp, *f.odometryBase);
+  const core::Pose mountInv = recording.cameraMount.inverse();
+  auto correction = [&](const std::pair<double, core::Pose>& entry) -> std::optional<core::Pose> {
+    auto it = ownBase.find(entry.first);
+    if (it == ownBase.end()) return std::nullopt;
+    return entry.second * mountInv * it->second.inverse();
+  };
+  std::vector<PanoramaView> views;
+  std::size_t missed = 0;
+  for (const RecordingPanorama& pano : recording.panoramas) {
+    auto it = std::lower_bound(traj.begin(), traj.end(), pano.timestamp,
+                               [](const auto& a, double t) { return a.first < t; });
+    // The trajectory entry (or pair) around the panorama: exact, bracketing within 1 s, or the
+    // nearest within 0.2 s at either end.
+    const std::pair<double, core::Pose>* a = nullptr;
+    const std::pair<double, core::Pose>* b = nullptr;
+    if (it != traj.end() && it->first == pano.timestamp) {
+      a = b = &*it;  // lower_bound lands on an exact match whatever came before
+    } else if (it != traj.end() && it != traj.begin() && it->first - (it - 1)->first < 1.0) {
+      a = &*(it - 1);
+      b = &*it;
+    } else if (it != traj.end() && std::abs(it->first - pano.timestamp) < (correction(*it) ? 1.0 : 0.2)) {
+      a = b = &*it;  // with the robot's own estimate the nearest correction carries 1 s either way
+    } else if (it != traj.begin() && std::abs((it - 1)->first - pano.timestamp) < (correction(*(it - 1)) ? 1.0 : 0.2)) {
+      a = b = &*(it - 1);
+    }
+    if (!a) {
+      ++missed;
+      continue;
+    }
+    const double s = (b->first > a->first) ? (pano.timestamp - a->first) / (b->first - a->first) : 0.0;
+    const auto ca = correction(*a), cb = correction(*b);
+    core::Pose cam;
+    if (ca && cb)
+      cam = core::Pose::interpolate(*ca, *cb, s) * pano.estimatedBase * recording.cameraMount;
+    else
+      cam = core::Pose::interpolate(a->second, b->second, s);
+    views.push_back({pano.timestamp, pano.image, cam * cameraToPanorama});
+  }
+  if (outside) *outside = missed;
+  return views;
 }
 
 }  // namespace bsvr::mapping

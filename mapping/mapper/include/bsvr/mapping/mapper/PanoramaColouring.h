@@ -10,12 +10,14 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bsvr/core/PointCloud.h"
 #include "bsvr/core/Pose.h"
 #include "bsvr/core/Progress.h"
 #include "bsvr/core/Result.h"
+#include "bsvr/mapping/rgbd/Recording.h"
 
 namespace bsvr::mapping {
 
@@ -39,6 +41,18 @@ struct ColourSources {
   std::size_t panoramasUsed = 0;
   std::vector<std::string> warnings;  // unreadable panoramas (skipped)
 };
+
+// The recording's panoramas placed by a camera trajectory (timestamp, camera optical frame in the
+// map frame; sorted by time, e.g. the bundle's trajectory.txt), through the camera and panorama
+// mounts. Between the two nearest poses (less than 1 s apart; else the nearest within 0.2 s): when
+// the frames have the robot's own base estimate (odometry.txt) the trajectory's correction of that
+// estimate is interpolated and applied to the panorama's own estimate (panoramas.txt) — exact while
+// the robot turns between frames, and the nearest correction serves up to 1 s before the first or
+// after the last pose — else the camera poses themselves are interpolated. Panoramas the trajectory
+// does not reach are left out and counted in `outside`.
+std::vector<PanoramaView> panoramaViews(const RgbdRecording& recording,
+                                       const std::vector<std::pair<double, core::Pose>>& cameraTrajectory,
+                                       std::size_t* outside = nullptr);
 
 // Recolours `cloud` in place. Unreadable panoramas are skipped with a warning; fails only when
 // cancelled (the cloud is then unchanged).

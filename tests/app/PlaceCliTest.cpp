@@ -1,0 +1,108 @@
+// The operation-target pipeline as a user runs it on the sample office: capture a few seconds in the
+// meeting room (six markers on its floor), map, polygonize, find the markers and place the models,
+// then render the scene. Positions are checked against the building's markers.json.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+
+#include "TestSupport.h"
+#include "bsvr/io/Gltf.h"
+#include "bsvr/io/Image.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+struct CmdResult {
+  int code = -1;
+  std::string output;
+};
+
+CmdResult run(const std::string& args) {
+  const std::string cmd = "\"" BSVR_EXE "\" " + args + " 2>&1";
+  CmdResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string q(const fs::path& p) { return "\"" + p.string() + "\""; }
+
+nlohmann::json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+}  // namespace
+
+TEST(PlaceCli, CaptureMapPolygonizePlaceAndRender) {
+  const fs::path dir = bsvr::test::scratchDir();
+  const fs::path office = bsvr::test::sourceDir() / "assets/buildings/office";
+  ASSERT_EQ(run("building generate " + q(office) + " --out " + q(dir / "truth")).code, 0);
+  // The meeting room, facing its table: localising on the building's own grid (1-2 cm), 2048 panoramas.
+  const CmdResult c = run("capture --building " + q(dir / "truth") + " --grid " + q(dir / "truth/grid.yaml") + " --out " +
+                          q(dir / "rec") + " --seed 2 --start 4,4.3,-90 --rgbd-hz 3 --panorama-width 2048 " +
+                          "--panorama-every 3 --capture-seconds 8");
+  ASSERT_EQ(c.code, 0) << c.output;
+  const CmdResult m = run("map " + q(dir / "rec") + " --out " + q(dir / "map"));
+  ASSERT_EQ(m.code, 0) << m.output;
+
+  const CmdResult p = run("polygonize " + q(dir / "map"));
+  ASSERT_EQ(p.code, 0) << p.output;
+  auto polygons = bsvr::io::readGltf(dir / "map/polygons.glb");
+  ASSERT_TRUE(polygons) << polygons.message();
+  bool floor = false;
+  for (const auto& n : polygons->nodes) floor |= n.extrasJson.find("\"floor\"") != std::string::npos;
+  EXPECT_TRUE(floor) << "the meeting room's floor is a polygon";
+
+  const CmdResult place = run("place " + q(dir / "map") + " --recording " + q(dir / "rec") + " --targets " +
+                              q(office / "targets.json") + " --out " + q(dir / "scene/scene.json"));
+  ASSERT_EQ(place.code, 0) << place.output;
+  // Markers elsewhere in the office were never in view: reported, not an error.
+  EXPECT_NE(place.output.find("never detected"), std::string::npos) << place.output;
+
+  const nlohmann::json scene = readJson(dir / "scene/scene.json");
+  const nlohmann::json truth = readJson(dir / "truth/markers.json");
+  std::map<int, nlohmann::json> truthById;
+  for (const auto& t : truth["markers"]) truthById[t["id"].get<int>()] = t;
+  ASSERT_GE(scene["targets"].size(), 3u) << place.output;
+  for (const auto& t : scene["targets"]) {
+    const int id = t["marker"].get<int>();
+    ASSERT_TRUE(truthById.count(id)) << "false id " << id;
+    const auto& tp = truthById[id]["position"];
+    const double dx = t["position"][0].get<double>() - tp[0].get<double>();
+    const double dy = t["position"][1].get<double>() - tp[1].get<double>();
+    // Localisation on the building grid is good to about 2 cm, marker detection to about 1 cm: 4 cm.
+    EXPECT_LT(std::hypot(dx, dy), 0.04) << "marker " << id;
+    double dyaw = t["yaw_deg"].get<double>() - truthById[id]["yaw_deg"].get<double>();
+    dyaw = std::remainder(dyaw, 360.0);
+    EXPECT_LT(std::abs(dyaw), 2.0) << "marker " << id;
+    const std::string expectedKind = truthById[id]["kind"].get<std::string>();
+    EXPECT_EQ(t["name"].get<std::string>(), expectedKind) << "marker " << id;
+    EXPECT_GT(t["mass_kg"].get<double>(), 0.0);
+  }
+
+  const fs::path png = dir / "scene.png";
+  const CmdResult r = run("render " + q(dir / "scene/scene.json") + " --eye 4,5.2,2.2 --target 4,2.5,0.3 --size 320x240 --out " +
+                          q(png));
+  ASSERT_EQ(r.code, 0) << r.output;
+  auto img = bsvr::io::readImage(png);
+  ASSERT_TRUE(img) << img.message();
+  EXPECT_EQ(img->width, 320);
+
+  // Bad input: a targets.json naming a missing model fails before any detection, naming the file.
+  std::ofstream(dir / "bad.json") << R"({"version":1,"targets":[{"marker":6,"model":"nowhere.glb"}]})";
+  const CmdResult bad = run("place " + q(dir / "map") + " --recording " + q(dir / "rec") + " --targets " + q(dir / "bad.json") +
+                            " --out " + q(dir / "scene2.json"));
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.output.find("nowhere.glb"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "scene2.json"));
+}
