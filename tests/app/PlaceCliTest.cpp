@@ -106,3 +106,41 @@ TEST(PlaceCli, CaptureMapPolygonizePlaceAndRender) {
   EXPECT_NE(bad.output.find("nowhere.glb"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(dir / "scene2.json"));
 }
+
+TEST(PlaceCli, RealScannedModelIsPlacedUprightAndRendered) {
+  BSVR_REQUIRE_EXTERNAL("models/Duck.glb");
+  const fs::path dir = bsvr::test::scratchDir();
+  // A map bundle with nothing but a small grey floor cloud, and a scene placing the Khronos duck
+  // (about 1.6 m across as authored) by hand at (1, 1), scaled to about 0.5 m.
+  fs::create_directories(dir / "map");
+  {
+    std::ofstream ply(dir / "map/cloud.ply");
+    ply << "ply\nformat ascii 1.0\nelement vertex 441\nproperty float x\nproperty float y\nproperty float z\n"
+           "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
+    for (int i = 0; i <= 20; ++i)
+      for (int j = 0; j <= 20; ++j) ply << 0.1 * i << " " << 0.1 * j << " 0 120 120 120\n";
+  }
+  const fs::path duck = bsvr::test::externalDataDir() / "models/Duck.glb";
+  std::ofstream(dir / "scene.json") << R"({"version":1,"units":"m","map":"map","targets":[{"id":"duck_1","marker":1,)"
+                                    << R"("name":"duck","model":")" << duck.string()
+                                    << R"(","units":"m","scale":0.33,"position":[1,1,0],"yaw_deg":0,"mass_kg":1}]})";
+  const fs::path png = dir / "duck.png";
+  const CmdResult r = run("render " + q(dir / "scene.json") + " --eye 1,-0.5,0.6 --target 1,1,0.2 --size 160x120 --out " + q(png));
+  ASSERT_EQ(r.code, 0) << r.output;
+  auto img = bsvr::io::readImage(png);
+  ASSERT_TRUE(img) << img.message();
+  // The duck's texture is yellow: strong red and green, little blue, around the image centre.
+  int yellow = 0;
+  const int c = img->channels;
+  for (int y = 30; y < 90; ++y)
+    for (int x = 40; x < 120; ++x) {
+      const std::uint8_t* p = img->data.data() + (static_cast<std::size_t>(y) * img->width + x) * c;
+      if (p[0] > 150 && p[1] > 120 && p[2] < 90) ++yellow;
+    }
+  EXPECT_GT(yellow, 300) << "the duck is not in view";
+  // Missing model: one error naming the file.
+  std::ofstream(dir / "bad.json") << R"({"version":1,"map":"map","targets":[{"id":"x","model":"gone.glb","position":[0,0,0],"yaw_deg":0}]})";
+  const CmdResult bad = run("render " + q(dir / "bad.json") + " --out " + q(dir / "bad.png"));
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.output.find("gone.glb"), std::string::npos) << bad.output;
+}
