@@ -29,6 +29,7 @@ int runBuildingModels(const std::filesystem::path& out);
 
 struct RenderArgs {
   std::filesystem::path input;
+  std::optional<double> time;  // a `bsvr simulate` run folder: the state at this time
   std::optional<std::string> eye, target;
   std::string size = "1280x720";
   std::filesystem::path out = "render.png";
@@ -115,6 +116,12 @@ struct PlaceArgs {
   bool noFloorSnap = false;
 };
 int runPlace(const PlaceArgs& args);
+
+struct SimulateArgs {
+  std::filesystem::path scenario, out;
+  int solverIterations = 10;
+};
+int runSimulate(const SimulateArgs& args);
 
 // The sample building shipped with the sources (assets/buildings/office).
 std::filesystem::path defaultBuilding();

@@ -28,7 +28,7 @@ void fitClipPlanes(render::Camera& camera, const SceneContent& scene) {
 int runRender(const RenderArgs& args) {
   auto size = parseSize(args.size, "--size");
   if (!size) return error(size.message());
-  auto scene = loadScene(args.input);
+  auto scene = loadScene(args.input, args.time);
   if (!scene) return error(scene.message());
   const auto [w, h] = *size;
   const float aspect = static_cast<float>(w) / static_cast<float>(h);

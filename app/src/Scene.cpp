@@ -1,6 +1,11 @@
 #include "Scene.h"
 
+#include <glm/gtc/constants.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <limits>
 
 #include <algorithm>
 #include <cctype>
@@ -11,6 +16,7 @@
 #include "bsvr/io/Gltf.h"
 #include "bsvr/io/MeshImport.h"
 #include "bsvr/io/Ply.h"
+#include "bsvr/scenario/Simulation.h"
 #include "bsvr/scene/Scene.h"
 #include "bsvr/scene/TargetModel.h"
 
@@ -129,13 +135,149 @@ core::Status loadSceneFile(const fs::path& path, SceneContent& content) {
   return {};
 }
 
+// A primitive target's mesh (base centre at the origin), grey.
+core::Model primitiveModel(const scenario::RunTargetInfo& t) {
+  core::Mesh m;
+  m.name = t.id;
+  const glm::vec3 s(t.size);
+  if (t.shape == "box") {
+    for (int i = 0; i < 8; ++i)
+      m.positions.push_back({(i & 1 ? 0.5f : -0.5f) * s.x, (i & 2 ? 0.5f : -0.5f) * s.y, (i & 4) ? s.z : 0.0f});
+    const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    for (const auto& q : quads)
+      for (int k : {q[0], q[1], q[2], q[0], q[2], q[3]}) m.indices.push_back(static_cast<std::uint32_t>(k));
+  } else {
+    // Cylinder or sphere as a 24-sided prism / UV sphere.
+    const int n = 24;
+    const bool sphere = t.shape == "sphere";
+    const int rings = sphere ? 12 : 1;
+    for (int r = 0; r <= rings; ++r) {
+      const float v = static_cast<float>(r) / rings;
+      const float phi = glm::pi<float>() * (v - 0.5f);
+      const float radius = sphere ? 0.5f * s.x * std::cos(phi) : 0.5f * s.x;
+      const float z = sphere ? 0.5f * s.z * (1.0f + std::sin(phi)) : v * s.z;
+      for (int k = 0; k < n; ++k) {
+        const float a = glm::two_pi<float>() * k / n;
+        m.positions.push_back({radius * std::cos(a), radius * std::sin(a), z});
+      }
+    }
+    for (int r = 0; r < rings; ++r)
+      for (int k = 0; k < n; ++k) {
+        const std::uint32_t a = r * n + k, b = r * n + (k + 1) % n, c = a + n, d = b + n;
+        for (std::uint32_t i : {a, b, d, a, d, c}) m.indices.push_back(i);
+      }
+    if (!sphere) {
+      const std::uint32_t bottom = static_cast<std::uint32_t>(m.positions.size());
+      m.positions.push_back({0, 0, 0});
+      m.positions.push_back({0, 0, s.z});
+      for (int k = 0; k < n; ++k) {
+        const std::uint32_t a = k, b = (k + 1) % n;
+        for (std::uint32_t i : {bottom, b, a}) m.indices.push_back(i);
+        for (std::uint32_t i : {bottom + 1, n + a, n + b}) m.indices.push_back(i);
+      }
+    }
+  }
+  m.computeNormals();
+  core::Material mat;
+  mat.name = "primitive";
+  mat.baseColor = {0.55f, 0.5f, 0.45f, 1.0f};
+  m.materials.push_back(mat);
+  core::Model model;
+  model.addMeshNode(std::move(m), t.id);
+  return model;
+}
+
+// A simulation run at time t: the map moved by the ground, the targets where physics put them
+// (burnt ones darkened by their burnt fraction), the fires and the rooms' smoke layers.
+core::Status loadRunFolder(const fs::path& dir, std::optional<double> time, SceneContent& content) {
+  auto run = scenario::readRun(dir);
+  if (!run) return run.error();
+  const scenario::RunState state = run->at(time.value_or(run->durationS));
+  content.time = state.time;
+  const glm::mat4 ground = glm::translate(glm::mat4(1.0f), glm::vec3(state.groundDisplacement));
+  if (run->mapDir) {
+    if (core::Status st = loadMapFolder(*run->mapDir, content); !st) return st.error();
+    for (auto& [name, model] : content.models)
+      for (int root : model.roots) model.nodes[root].local = ground * model.nodes[root].local;
+    content.cloudTransform = ground;
+  }
+  for (const scenario::RunTargetInfo& t : run->targets) {
+    auto pose = state.poses.find(t.id);
+    if (pose == state.poses.end()) continue;
+    core::Model model;
+    if (!t.model.empty()) {
+      scene::TargetSpec spec;
+      spec.model = t.model;
+      spec.name = t.id;
+      spec.units = t.modelUnits;
+      spec.scale = t.modelScale;
+      spec.upAxis = t.modelUpAxis;
+      spec.baseCentreOrigin = t.baseCentreOrigin;
+      spec.yawOffsetDeg = t.yawOffsetDeg;
+      auto prepared = scene::prepareTarget(spec);
+      if (!prepared) return core::fail("bsvr: {}: target {}: {}", dir.string(), t.id, prepared.message());
+      model = std::move(prepared->model);
+    } else {
+      model = primitiveModel(t);
+    }
+    const float burnt = static_cast<float>(state.burnt.count(t.id) ? state.burnt.at(t.id) : 0.0);
+    if (burnt > 0.0f)
+      for (core::Mesh& m : model.meshes)
+        for (core::Material& mat : m.materials)
+          mat.baseColor = glm::vec4(glm::vec3(mat.baseColor) * (1.0f - 0.85f * burnt), mat.baseColor.a);
+    for (int root : model.roots) model.nodes[root].local = glm::mat4(pose->second.toMatrix()) * model.nodes[root].local;
+    content.models.emplace_back(t.id, std::move(model));
+  }
+  if (!run->mapDir && run->groundPlane && !content.models.empty()) {
+    // An infinite floor is drawn as a grey square around the targets (2 m beyond them).
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    for (const auto& [name, model] : content.models) {
+      glm::vec3 a, b;
+      if (model.flatten().bounds(a, b)) lo = glm::min(lo, a), hi = glm::max(hi, b);
+    }
+    core::Mesh floor;
+    floor.name = "floor";
+    const glm::vec3 g(state.groundDisplacement);
+    const float x0 = lo.x - 2, x1 = hi.x + 2, y0 = lo.y - 2, y1 = hi.y + 2;
+    floor.positions = {glm::vec3(x0, y0, 0) + g, glm::vec3(x1, y0, 0) + g, glm::vec3(x1, y1, 0) + g, glm::vec3(x0, y1, 0) + g};
+    floor.indices = {0, 1, 2, 0, 2, 3};
+    floor.computeNormals();
+    core::Material mat;
+    mat.name = "floor";
+    mat.baseColor = {0.35f, 0.35f, 0.37f, 1.0f};
+    mat.doubleSided = true;
+    floor.materials.push_back(mat);
+    core::Model model;
+    model.addMeshNode(std::move(floor), "floor");
+    content.models.emplace_back("floor", std::move(model));
+  }
+  for (const auto& f : state.fires) content.fires.push_back({glm::vec3(f.position), static_cast<float>(f.hrrKw)});
+  for (const auto& r : state.rooms) {
+    if (r.extinctionPerM <= 0.0 || r.layerHeightM >= r.ceilingM - 1e-3 || r.polygon.empty()) continue;
+    glm::dvec2 lo = r.polygon[0], hi = r.polygon[0];
+    for (const glm::dvec2& p : r.polygon) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const glm::vec3 g(state.groundDisplacement);
+    content.smoke.push_back({glm::vec3(lo.x, lo.y, r.floorZ + r.layerHeightM) + g,
+                             glm::vec3(hi.x, hi.y, r.floorZ + r.ceilingM) + g, static_cast<float>(r.extinctionPerM)});
+  }
+  if (content.models.empty() && content.clouds.empty())
+    return core::fail("bsvr: {}: the run has neither a map nor targets to draw", dir.string());
+  spdlog::info("loaded run {} at t = {:.3f} s: {} targets, {} fires, {} smoke layers", dir.string(), state.time,
+               run->targets.size(), content.fires.size(), content.smoke.size());
+  return {};
+}
+
 }  // namespace
 
-core::Result<SceneContent> loadScene(const fs::path& input) {
+core::Result<SceneContent> loadScene(const fs::path& input, std::optional<double> time) {
   SceneContent scene;
   std::error_code ec;
   if (!fs::exists(input, ec)) return core::fail("bsvr: {}: no such file or folder", input.string());
-  if (fs::is_directory(input)) {
+  if (fs::is_directory(input) && fs::exists(input / "run.json")) {
+    if (core::Status s = loadRunFolder(input, time, scene); !s) return s.error();
+  } else if (time) {
+    return core::fail("bsvr: --time is for `bsvr simulate` run folders; {} is not one (no run.json)", input.string());
+  } else if (fs::is_directory(input)) {
     if (core::Status s = loadMapFolder(input, scene); !s) return s.error();
   } else if (lower(input.extension().string()) == ".json") {
     if (core::Status s = loadSceneFile(input, scene); !s) return s.error();
@@ -169,6 +311,10 @@ core::Result<UploadedScene> uploadScene(render::Renderer& renderer, const SceneC
     up.clouds.push_back(*h);
   }
   up.markers = scene.markers;
+  up.cloudTransform = scene.cloudTransform;
+  up.fires = scene.fires;
+  up.smoke = scene.smoke;
+  up.time = static_cast<float>(scene.time);
   return up;
 }
 
@@ -176,8 +322,30 @@ void drawScene(render::Renderer& renderer, const UploadedScene& scene, float poi
   for (const auto& m : scene.models) renderer.draw(m);
   render::PointStyle style;
   style.sizePixels = pointSize;
-  for (const auto& c : scene.clouds) renderer.draw(c, glm::mat4(1.0f), style);
+  for (const auto& c : scene.clouds) renderer.draw(c, scene.cloudTransform, style);
   for (const auto& m : scene.markers) renderer.drawMarker(m.position + glm::vec3(0, 0, 0.02f), 0.15f, {255, 40, 40, 255});
+  // Transparent effects after every opaque draw: flames, then smoke layers.
+  std::uint32_t seed = 1;
+  for (const FireFx& f : scene.fires) {
+    if (!(f.hrrKw > 0.0f)) continue;
+    // Flame size from the heat release rate: a burning area at ~500 kW/m^2 (furniture) gives the
+    // diameter D, Heskestad's correlation the mean flame height L = 0.235 Q^(2/5) - 1.02 D.
+    const float diameter = std::sqrt(4.0f * (f.hrrKw / 500.0f) / glm::pi<float>());
+    render::FlameStyle style;
+    style.position = f.position;
+    style.radius = std::max(0.05f, 0.5f * diameter);
+    style.height = std::max(0.15f, 0.235f * std::pow(f.hrrKw, 0.4f) - 1.02f * diameter);
+    style.time = scene.time;
+    style.seed = seed++;
+    renderer.drawFlame(style);
+  }
+  for (const SmokeFx& smoke : scene.smoke) {
+    render::SmokeLayerStyle style;
+    style.boxMin = smoke.lo;
+    style.boxMax = smoke.hi;
+    style.extinction = std::max(0.0f, smoke.extinctionPerM);
+    renderer.drawSmokeLayer(style);
+  }
 }
 
 core::Result<OffscreenRenderer> createOffscreenRenderer(int width, int height) {

@@ -44,12 +44,13 @@ int main(int argc, char** argv) {
   // render
   RenderArgs ren;
   CLI::App* render = cli.add_subcommand("render", "Render a model, point cloud or map folder offscreen to PNG");
-  render->add_option("input", ren.input, "file.glb|file.gltf|file.ply|..., a map folder or a scene.json (`bsvr place`)")->required();
+  render->add_option("input", ren.input, "file.glb|file.gltf|file.ply|..., a map folder, a scene.json (`bsvr place`) or a run folder (`bsvr simulate`)")->required();
   render->add_option("--eye", ren.eye, "camera position X,Y,Z (default: framing the scene)");
   render->add_option("--target", ren.target, "point looked at X,Y,Z (default: scene centre)");
   render->add_option("--size", ren.size, "image size WxH")->capture_default_str();
   render->add_option("--out", ren.out, "output PNG")->capture_default_str();
   render->add_option("--fov", ren.fov, "vertical field of view, degrees")->capture_default_str()->check(CLI::Range(1.0, 170.0));
+  render->add_option("--time", ren.time, "for a `bsvr simulate` run folder: the moment to show, seconds");
   render->add_flag("--top", ren.top, "orthographic top-down overview (ignores --eye/--target)");
   render->add_option("--point-size", ren.pointSize, "point size in pixels")->capture_default_str()->check(CLI::Range(0.5, 64.0));
 
@@ -231,6 +232,18 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   placeCmd->add_flag("--no-floor-snap", place.noFloorSnap, "do not snap markers to the floor plane (markers not on the floor)");
 
+  // simulate
+  SimulateArgs sim;
+  CLI::App* simulateCmd = cli.add_subcommand(
+      "simulate", "Run a scenario headless: physics on the map, earthquake, fire and smoke; writes RUNDIR/summary.json");
+  simulateCmd->add_option("SCENARIO", sim.scenario, "scenario.json (format in engine/scenario/include/bsvr/scenario/Scenario.h)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  simulateCmd->add_option("--out", sim.out, "run folder (replaced)")->required();
+  simulateCmd->add_option("--solver-iterations", sim.solverIterations, "physics solver iterations per step")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 200));
+
   CLI11_PARSE(cli, argc, argv);
   bsvr::core::initLogging(logLevel);
 
@@ -243,6 +256,7 @@ int main(int argc, char** argv) {
   if (evalMap->parsed()) return runEvalMap(evm);
   if (mapCmd->parsed()) return runMap(mapArgs);
   if (placeCmd->parsed()) return runPlace(place);
+  if (simulateCmd->parsed()) return runSimulate(sim);
   if (markersCmd->parsed()) return runMarkers(markersArgs);
   if (polygonizeCmd->parsed()) return runPolygonize(pga);
   if (capture->parsed()) {

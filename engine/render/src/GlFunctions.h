@@ -20,6 +20,7 @@
   X(PFNGLCLEARPROC, Clear)                                                     \
   X(PFNGLDEPTHFUNCPROC, DepthFunc)                                             \
   X(PFNGLDEPTHMASKPROC, DepthMask)                                             \
+  X(PFNGLBLENDFUNCPROC, BlendFunc)                                             \
   X(PFNGLCULLFACEPROC, CullFace)                                               \
   X(PFNGLFRONTFACEPROC, FrontFace)                                             \
   X(PFNGLFINISHPROC, Finish)                                                   \
@@ -41,6 +42,7 @@
   X(PFNGLGETUNIFORMLOCATIONPROC, GetUniformLocation)                           \
   X(PFNGLUNIFORM1IPROC, Uniform1i)                                             \
   X(PFNGLUNIFORM1FPROC, Uniform1f)                                             \
+  X(PFNGLUNIFORM1UIPROC, Uniform1ui)                                           \
   X(PFNGLUNIFORM2FPROC, Uniform2f)                                             \
   X(PFNGLUNIFORM3FVPROC, Uniform3fv)                                           \
   X(PFNGLUNIFORM4FVPROC, Uniform4fv)                                           \
@@ -65,6 +67,9 @@
   X(PFNGLBINDTEXTUREUNITPROC, BindTextureUnit)                                 \
   X(PFNGLDELETETEXTURESPROC, DeleteTextures)                                   \
   X(PFNGLDRAWARRAYSPROC, DrawArrays)                                           \
+  X(PFNGLDRAWARRAYSINSTANCEDPROC, DrawArraysInstanced)                         \
+  X(PFNGLCOPYTEXTURESUBIMAGE2DPROC, CopyTextureSubImage2D)                     \
+  X(PFNGLNAMEDFRAMEBUFFERTEXTUREPROC, NamedFramebufferTexture)                 \
   X(PFNGLDRAWELEMENTSPROC, DrawElements)                                       \
   X(PFNGLCREATEFRAMEBUFFERSPROC, CreateFramebuffers)                           \
   X(PFNGLDELETEFRAMEBUFFERSPROC, DeleteFramebuffers)                           \

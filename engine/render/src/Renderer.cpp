@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "GlFunctions.h"
+#include "bsvr/core/Assert.h"
 #include "bsvr/render/PinholeProjection.h"
 #include "ShaderSources.h"
 
@@ -85,6 +86,15 @@ struct Renderer::Impl {
     GLuint id = 0;
     GLint mvp, useColor, color;
   } lines;
+  struct FlameProgram {
+    GLuint id = 0;
+    GLint viewProj, camRight, camUp, base, height, radius, time, intensity, seed, rise;
+  } flame;
+  struct SmokeProgram {
+    GLuint id = 0;
+    GLint invViewProj, eye, ortho, viewport, depth, boxMin, boxMax, extinction, color;
+  } smoke;
+  GLuint emptyVao = 0;  // effects generate their vertices from gl_VertexID / gl_InstanceID
 
   std::uint32_t nextId = 1;
   std::unordered_map<std::uint32_t, GpuMesh> meshes;
@@ -99,11 +109,16 @@ struct Renderer::Impl {
   // Single-sample depth copy for readDepth() with MSAA.
   GLuint depthFbo = 0, depthRb = 0;
   int depthWidth = 0, depthHeight = 0;
+  // Copy of the frame's depth as a texture for drawSmokeLayer() (plus an FBO to blit into with MSAA).
+  GLuint fxDepthTex = 0, fxDepthFbo = 0;
+  int fxDepthWidth = 0, fxDepthHeight = 0;
 
   // Current frame.
   Camera camera;
   glm::mat4 viewProj{1.0f};
   glm::mat4 projection{1.0f};
+  glm::mat4 view{1.0f};
+  glm::vec3 eye{0.0f};
   int width = 1, height = 1;
   FrameStats stats;
 
@@ -187,6 +202,33 @@ struct Renderer::Impl {
     lines.mvp = loc(lines.id, "u_mvp");
     lines.useColor = loc(lines.id, "u_useColor");
     lines.color = loc(lines.id, "u_color");
+
+    auto f = link("flame.vert", "flame.frag");
+    if (!f) return f.error();
+    flame.id = *f;
+    flame.viewProj = loc(flame.id, "u_viewProj");
+    flame.camRight = loc(flame.id, "u_camRight");
+    flame.camUp = loc(flame.id, "u_camUp");
+    flame.base = loc(flame.id, "u_base");
+    flame.height = loc(flame.id, "u_height");
+    flame.radius = loc(flame.id, "u_radius");
+    flame.time = loc(flame.id, "u_time");
+    flame.intensity = loc(flame.id, "u_intensity");
+    flame.seed = loc(flame.id, "u_seed");
+    flame.rise = loc(flame.id, "u_rise");
+
+    auto sm = link("smoke.vert", "smoke.frag");
+    if (!sm) return sm.error();
+    smoke.id = *sm;
+    smoke.invViewProj = loc(smoke.id, "u_invViewProj");
+    smoke.eye = loc(smoke.id, "u_eye");
+    smoke.ortho = loc(smoke.id, "u_ortho");
+    smoke.viewport = loc(smoke.id, "u_viewport");
+    smoke.depth = loc(smoke.id, "u_depth");
+    smoke.boxMin = loc(smoke.id, "u_boxMin");
+    smoke.boxMax = loc(smoke.id, "u_boxMax");
+    smoke.extinction = loc(smoke.id, "u_extinction");
+    smoke.color = loc(smoke.id, "u_color");
     return {};
   }
 
@@ -236,6 +278,43 @@ struct Renderer::Impl {
     msaaWidth = msaaHeight = 0;
   }
 
+  void destroyFxDepth() {
+    if (fxDepthFbo) gl.DeleteFramebuffers(1, &fxDepthFbo);
+    if (fxDepthTex) gl.DeleteTextures(1, &fxDepthTex);
+    fxDepthFbo = fxDepthTex = 0;
+    fxDepthWidth = fxDepthHeight = 0;
+  }
+
+  // Copies the current depth buffer into fxDepthTex (bound to unit 0 afterwards). A shader cannot
+  // sample the depth buffer it is drawing into, and llvmpipe has no framebuffer fetch, so a copy it is.
+  // Without MSAA the default framebuffer's depth (24 bits, with or without stencil) is copied with
+  // glCopyTextureSubImage2D, which converts between depth formats; with MSAA sample 0 is blitted,
+  // which needs the same format as msaaDepth (DEPTH_COMPONENT24).
+  void copyDepth() {
+    if (!fxDepthTex || fxDepthWidth != width || fxDepthHeight != height) {
+      destroyFxDepth();
+      gl.CreateTextures(GL_TEXTURE_2D, 1, &fxDepthTex);
+      gl.TextureStorage2D(fxDepthTex, 1, GL_DEPTH_COMPONENT24, width, height);
+      gl.TextureParameteri(fxDepthTex, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      gl.TextureParameteri(fxDepthTex, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      gl.TextureParameteri(fxDepthTex, GL_TEXTURE_COMPARE_MODE, GL_NONE);
+      if (options.msaaSamples > 0) {
+        gl.CreateFramebuffers(1, &fxDepthFbo);
+        gl.NamedFramebufferTexture(fxDepthFbo, GL_DEPTH_ATTACHMENT, fxDepthTex, 0);
+      }
+      fxDepthWidth = width;
+      fxDepthHeight = height;
+    }
+    if (options.msaaSamples > 0 && msaaFbo) {
+      gl.BlitNamedFramebuffer(msaaFbo, fxDepthFbo, 0, 0, width, height, 0, 0, width, height, GL_DEPTH_BUFFER_BIT,
+                              GL_NEAREST);
+    } else {
+      gl.BindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+      gl.CopyTextureSubImage2D(fxDepthTex, 0, 0, 0, 0, 0, width, height);
+    }
+    gl.BindTextureUnit(0, fxDepthTex);
+  }
+
   void ensureMsaa() {
     if (options.msaaSamples <= 0) return;
     if (msaaFbo && msaaWidth == width && msaaHeight == height) return;
@@ -279,6 +358,7 @@ core::Result<std::unique_ptr<Renderer>> Renderer::create(Context& context, const
 
   // A unit 3-axis cross for drawMarker().
   const glm::u8vec4 white(255);
+  d.gl.CreateVertexArrays(1, &d.emptyVao);
   d.marker = d.makeLines({{{-1, 0, 0}, white}, {{1, 0, 0}, white}, {{0, -1, 0}, white},
                           {{0, 1, 0}, white}, {{0, 0, -1}, white}, {{0, 0, 1}, white}});
 
@@ -301,6 +381,10 @@ Renderer::~Renderer() {
   for (auto& [id, l] : d.lineSets) d.destroy(l);
   d.destroy(d.marker);
   d.destroyMsaa();
+  d.destroyFxDepth();
+  d.gl.DeleteVertexArrays(1, &d.emptyVao);
+  d.gl.DeleteProgram(d.flame.id);
+  d.gl.DeleteProgram(d.smoke.id);
   if (d.depthFbo) d.gl.DeleteFramebuffers(1, &d.depthFbo);
   if (d.depthRb) d.gl.DeleteRenderbuffers(1, &d.depthRb);
   d.gl.DeleteProgram(d.mesh.id);
@@ -546,6 +630,8 @@ void Renderer::beginFrameImpl(const glm::mat4& view, const glm::mat4& projection
   d.width = std::max(1, m_context.width());
   d.height = std::max(1, m_context.height());
   d.projection = projection;
+  d.view = view;
+  d.eye = eye;
   d.viewProj = projection * view;
   d.stats = {};
   d.ensureMsaa();
@@ -659,6 +745,87 @@ void Renderer::drawMarker(const glm::vec3& position, float size, const glm::u8ve
   gl.DrawArrays(GL_LINES, 0, static_cast<GLsizei>(d.marker.vertices));
   ++d.stats.drawCalls;
   d.stats.lineSegments += 3;
+}
+
+// ---------------------------------------------------------------------------------------- effects
+
+namespace {
+bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+}  // namespace
+
+void Renderer::drawFlame(const FlameStyle& style) {
+  BSVR_ASSERT(finite(style.position) && std::isfinite(style.time), "Renderer::drawFlame(): position/time not finite");
+  BSVR_ASSERT(std::isfinite(style.height) && style.height >= 0.0f, "Renderer::drawFlame(): height must be >= 0");
+  BSVR_ASSERT(std::isfinite(style.radius) && style.radius >= 0.0f, "Renderer::drawFlame(): radius must be >= 0");
+  BSVR_ASSERT(style.intensity >= 0.0f && style.intensity <= 1.0f, "Renderer::drawFlame(): intensity must be in 0..1");
+  BSVR_ASSERT(style.particles >= 1 && style.particles <= 1024, "Renderer::drawFlame(): particles must be 1..1024");
+  if (style.height <= 0.0f || style.radius <= 0.0f || style.intensity <= 0.0f) return;  // no fire (yet)
+  Impl& d = *m_impl;
+  auto& gl = d.gl;
+  // The camera's right and up in world space: the first two columns of the inverse view.
+  const glm::mat4 invView = glm::inverse(d.view);
+  const glm::vec3 right = glm::normalize(glm::vec3(invView[0]));
+  const glm::vec3 up = glm::normalize(glm::vec3(invView[1]));
+  gl.UseProgram(d.flame.id);
+  gl.UniformMatrix4fv(d.flame.viewProj, 1, GL_FALSE, glm::value_ptr(d.viewProj));
+  gl.Uniform3fv(d.flame.camRight, 1, glm::value_ptr(right));
+  gl.Uniform3fv(d.flame.camUp, 1, glm::value_ptr(up));
+  gl.Uniform3fv(d.flame.base, 1, glm::value_ptr(style.position));
+  gl.Uniform1f(d.flame.height, style.height);
+  gl.Uniform1f(d.flame.radius, style.radius);
+  gl.Uniform1f(d.flame.time, style.time);
+  gl.Uniform1f(d.flame.intensity, style.intensity);
+  gl.Uniform1ui(d.flame.seed, style.seed);
+  // Mean particle rise speed (height / mean life in flame.vert), so the noise streams with them.
+  gl.Uniform1f(d.flame.rise, style.height / (0.62f * std::sqrt(std::max(style.height, 0.05f))));
+  gl.Enable(GL_BLEND);
+  gl.BlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  gl.DepthMask(GL_FALSE);
+  gl.Disable(GL_CULL_FACE);
+  gl.BindVertexArray(d.emptyVao);
+  gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, style.particles);
+  gl.DepthMask(GL_TRUE);
+  gl.Disable(GL_BLEND);
+  ++d.stats.drawCalls;
+  d.stats.triangles += static_cast<std::size_t>(style.particles) * 2;
+}
+
+void Renderer::drawSmokeLayer(const SmokeLayerStyle& style) {
+  BSVR_ASSERT(finite(style.boxMin) && finite(style.boxMax) && finite(style.color),
+              "Renderer::drawSmokeLayer(): box/colour not finite");
+  BSVR_ASSERT(std::isfinite(style.extinction) && style.extinction >= 0.0f,
+              "Renderer::drawSmokeLayer(): extinction must be >= 0");
+  if (!(style.boxMin.x < style.boxMax.x && style.boxMin.y < style.boxMax.y && style.boxMin.z < style.boxMax.z))
+    return;  // an empty layer (e.g. the interface at the ceiling)
+  Impl& d = *m_impl;
+  auto& gl = d.gl;
+  d.copyDepth();
+  // Restore the frame's draw target (copyDepth may bind the read framebuffer only).
+  gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, d.options.msaaSamples > 0 ? d.msaaFbo : 0);
+  const glm::mat4 invViewProj = glm::mat4(glm::inverse(glm::dmat4(d.viewProj)));
+  const bool ortho = d.projection[3][3] == 1.0f && d.projection[2][3] == 0.0f;
+  gl.UseProgram(d.smoke.id);
+  gl.UniformMatrix4fv(d.smoke.invViewProj, 1, GL_FALSE, glm::value_ptr(invViewProj));
+  gl.Uniform3fv(d.smoke.eye, 1, glm::value_ptr(d.eye));
+  gl.Uniform1i(d.smoke.ortho, ortho ? 1 : 0);
+  gl.Uniform2f(d.smoke.viewport, static_cast<float>(d.width), static_cast<float>(d.height));
+  gl.Uniform1i(d.smoke.depth, 0);
+  gl.Uniform3fv(d.smoke.boxMin, 1, glm::value_ptr(style.boxMin));
+  gl.Uniform3fv(d.smoke.boxMax, 1, glm::value_ptr(style.boxMax));
+  gl.Uniform1f(d.smoke.extinction, style.extinction);
+  gl.Uniform3fv(d.smoke.color, 1, glm::value_ptr(style.color));
+  gl.Enable(GL_BLEND);
+  gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  gl.Disable(GL_DEPTH_TEST);
+  gl.DepthMask(GL_FALSE);
+  gl.Disable(GL_CULL_FACE);
+  gl.BindVertexArray(d.emptyVao);
+  gl.DrawArrays(GL_TRIANGLES, 0, 3);
+  gl.DepthMask(GL_TRUE);
+  gl.Enable(GL_DEPTH_TEST);
+  gl.Disable(GL_BLEND);
+  ++d.stats.drawCalls;
+  ++d.stats.triangles;
 }
 
 void Renderer::endFrame() {

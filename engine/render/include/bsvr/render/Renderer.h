@@ -5,6 +5,15 @@
 // are unlit. Rendering is deterministic on llvmpipe (no MSAA unless asked for), so tests can compare
 // images. All GL state and calls are private to engine/render.
 //
+// Effects (fire and smoke) are drawn immediately, like everything else, and are transparent, so the
+// order within a frame matters: first every opaque draw (meshes, models, clouds, lines), then
+// drawFlame() for each fire, then drawSmokeLayer() for each layer, then endFrame(). Flames are
+// depth-tested against what is already drawn but write no depth; a smoke layer reads the depth
+// buffer as it is when called (a copy of it), so opaque geometry drawn after it is not fogged and
+// flames drawn after it are not dimmed. With that order a fire behind or inside a dense layer is
+// dimmed as if it sat on the surface behind it. Effect parameters that are not finite or out of
+// range are programmer errors (BSVR_ASSERT), as for the rest of the per-frame API.
+//
 // Threading and lifetime: a Renderer belongs to one Context, which must outlive it; every call makes
 // that context current first (cheap when it already is). Handles are only meaningful for the
 // renderer that issued them; a released or foreign handle is ignored by draw() and reported by valid().
@@ -76,6 +85,33 @@ struct RendererOptions {
   float headlight = 0.6f;                      // Lambert weight of the light at the eye
 };
 
+// A fire, drawn as a deterministic set of camera-facing soft particles (generated on the GPU from
+// `seed`) with a procedural flame shader: value-noise fbm rising with time, yellow-white core to
+// orange-red edges, alpha falling off towards the edges and the top; premultiplied blending.
+// Everything it touches lies inside the vertical cylinder of `radius` around `position` between
+// position.z and position.z + height, so it can be placed against walls knowingly.
+struct FlameStyle {
+  glm::vec3 position{0.0f};  // base centre of the flames (world, metres)
+  float height = 1.0f;       // flame height (m), e.g. Heskestad's L = 0.235 Q^(2/5) - 1.02 D; >= 0
+  float radius = 0.3f;       // radius of the flame base (m), e.g. half the fire diameter; >= 0
+  float time = 0.0f;         // s; animates the flicker (same time, same image); a float on the GPU, so
+                             // flicker stays smooth up to ~1e4 s: pass time since ignition
+  float intensity = 1.0f;    // 0..1, scales emission and opacity (0 draws nothing)
+  std::uint32_t seed = 1;    // picks the particle set: fires with different seeds do not flicker alike
+  int particles = 48;        // 1..1024
+};
+
+// A hot smoke layer: an axis-aligned box (room extent in x/y, z from the layer interface to the
+// ceiling) of uniform extinction coefficient K. Along each view ray the layer's opacity is
+// 1 - exp(-K L), L = the length of the ray inside the box up to the first opaque surface (read from
+// the depth buffer), and the pixel becomes mix(scene, color, opacity). Works with the camera inside.
+struct SmokeLayerStyle {
+  glm::vec3 boxMin{0.0f};           // world, metres; boxMin <= boxMax per axis (an empty box draws nothing)
+  glm::vec3 boxMax{0.0f};
+  float extinction = 0.0f;          // K in 1/m (Km * soot density), >= 0
+  glm::vec3 color{0.2f, 0.2f, 0.2f};  // display-encoded 0..1 like the clear colour; dark grey
+};
+
 struct FrameStats {
   std::size_t drawCalls = 0;
   std::size_t triangles = 0;
@@ -127,6 +163,9 @@ class Renderer {
   void draw(LinesHandle lines, const glm::mat4& model = glm::mat4(1.0f));
   // A 3-axis cross of half-length `size` metres at `position`, in one colour (debugging aid).
   void drawMarker(const glm::vec3& position, float size, const glm::u8vec4& color);
+  // Transparent effects; call them after every opaque draw of the frame (see the top of this file).
+  void drawFlame(const FlameStyle& style);
+  void drawSmokeLayer(const SmokeLayerStyle& style);
   // Resolves multisampling; the frame can then be read back or presented with Context::swapBuffers().
   void endFrame();
   // Blocks until every command so far has finished executing (benchmarks).

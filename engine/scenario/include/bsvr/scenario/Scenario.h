@@ -1,0 +1,102 @@
+// engine/scenario: scenario.json — what happens to a scene in a drill: which targets (the scene's,
+// plus primitives for studies and tests), which ground (the map's polygons, or an infinite plane),
+// which hazards (earthquakes from records or synthetic motions, fires), which rooms the smoke model
+// fills, for how long and with which seed. Parsed strictly: unknown keys and bad values are errors
+// naming the file and the field.
+//
+// scenario.json (version 1; metres, seconds, z up; relative paths from the scenario's folder):
+//   {"version": 1,
+//    "scene": "scene.json"            a `bsvr place` scene (map bundle + placed targets), or
+//    "map": "MAPDIR",                 a map bundle without targets, or
+//    "ground": "plane",               an infinite floor at z = 0 (also added under a map's polygons by default)
+//    "duration_s": 20, "seed": 1, "time_step_s": 0.0041666, "sample_hz": 20,
+//    "targets": [                     extra primitives, or overrides of a scene target with the same id
+//      {"id": "b1", "shape": "box", "size": [w, d, h], "mass_kg": 10, "friction": 0.5, "restitution": 0.1,
+//       "position": [x, y, z], "yaw_deg": 0, "combustible": false, "material": "wood"},
+//      {"id": "c1", "shape": "cylinder", "radius": 0.2, "height": 1.0, ...}, {"id": "s1", "shape": "sphere", "radius": 0.1, ...},
+//      {"id": "chair_3", "mass_kg": 9, "friction": 0.3}],          override (only physical fields and pose)
+//    "rooms": [{"name": "office", "min": [x, y], "max": [x, y]  or "polygon": [[x, y], ...],
+//               "ceiling_height_m": 2.6, "floor_z": 0, "leakage_area_m2": 0.01,
+//               "openings": [{"to": "corridor" | "outside", "width_m": 0.9, "sill_m": 0, "soffit_m": 2.1}]}],
+//    "rooms_from_building": "building.json",   rooms and doors of a sample-building description instead
+//    "hazards": [
+//      {"type": "earthquake", "record": "elcentro.txt", "format": "series" | "at2", "dt": 0.02,
+//       "units": "g" | "mps2" | "cmps2", "scale_to_pga_g": 0.5, "direction_deg": 0, "start_s": 1,
+//       "horizontal2": {"record": ..., "format": ..., "dt": ..., "units": ...}, "vertical": {...}},
+//      {"type": "earthquake", "synthetic": {"kind": "sine", "amplitude_g": 0.3, "frequency_hz": 2, "duration_s": 6}, ...},
+//      {"type": "earthquake", "synthetic": {"kind": "sweep", "amplitude_g": 0.3, "f0_hz": 0.5, "f1_hz": 5, "duration_s": 10}},
+//      {"type": "fire", "id": "f1", "position": [x, y, z], "growth": "slow" | "medium" | "fast" | "ultrafast",
+//       "alpha_kw_s2": 0.05, "q_max_kw": 1000, "start_s": 0, "decay": "none" | "linear" | "exponential",
+//       "fuel_energy_mj": 0, "decay_start_s": 0, "decay_time_s": 0, "radiative_fraction": 0.3, "soot_yield": 0.015}]}
+// Exactly one of "scene", "map" or "ground": "plane" is required ("ground": "plane" may accompany a map).
+#pragma once
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bsvr/core/Result.h"
+#include "bsvr/hazards/Fire.h"
+#include "bsvr/hazards/GroundMotion.h"
+#include "bsvr/hazards/Smoke.h"
+
+namespace bsvr::scenario {
+
+struct PrimitiveTarget {
+  std::string id;
+  std::string shape;              // "box" | "cylinder" | "sphere"
+  glm::dvec3 size{0.0};           // box: w (x), d (y), h (z)
+  double radius = 0.0, height = 0.0;  // cylinder (axis z), sphere (radius)
+  double massKg = 0.0;
+  double friction = 0.5, restitution = 0.1;
+  glm::dvec3 position{0.0};       // base centre
+  double yawDeg = 0.0;
+  bool combustible = false;
+  std::string material;
+};
+
+// Fields to change on a scene target with the same id (unset = keep).
+struct TargetOverride {
+  std::string id;
+  std::optional<double> massKg, friction, restitution, yawDeg;
+  std::optional<glm::dvec3> position;
+  std::optional<bool> combustible;
+};
+
+struct EarthquakeSpec {
+  hazards::GroundComponents components;
+  hazards::GroundMotionOptions options;
+  std::string description;  // record file(s) or the synthetic motion
+};
+
+struct RoomSpec {
+  hazards::RoomDesc desc;
+  std::vector<std::string> openingTargets;  // per opening: the room name or "outside" (resolved on parse)
+};
+
+struct Scenario {
+  std::filesystem::path path;
+  std::optional<std::filesystem::path> scene;  // scene.json
+  std::optional<std::filesystem::path> map;    // a bundle without targets
+  bool groundPlane = false;
+  double durationS = 10.0;
+  std::uint64_t seed = 1;
+  double timeStepS = 1.0 / 240.0;
+  double sampleHz = 20.0;
+  std::vector<PrimitiveTarget> primitives;
+  std::vector<TargetOverride> overrides;
+  std::vector<hazards::RoomDesc> rooms;  // openings resolved to room indices
+  std::vector<EarthquakeSpec> earthquakes;
+  std::vector<hazards::FireDesc> fires;
+};
+
+core::Result<Scenario> readScenario(const std::filesystem::path& path);
+// `path` names the source in messages; relative paths resolve against baseDir.
+core::Result<Scenario> parseScenario(const std::string& text, const std::filesystem::path& path,
+                                     const std::filesystem::path& baseDir);
+
+}  // namespace bsvr::scenario

@@ -1,0 +1,129 @@
+// engine/scenario: runs a scenario headless — the physics world (engine/physics) on the map's polygons
+// (or an infinite floor), every target as a dynamic body, the earthquake moving the ground
+// kinematically, fires spreading to combustible targets that lose mass as they burn, smoke filling the
+// rooms (engine/hazards) — at the fixed physics step, and writes the run:
+//
+//   RUNDIR/run.json      version, the scenario (absolute path), seed, duration, step, completed flag,
+//                        wall time, real-time factor, the targets (id, model or primitive, initial pose)
+//   RUNDIR/summary.json  per target {"id", "displacement_m", "max_displacement_m", "tilt_deg",
+//                        "max_tilt_deg", "slid", "toppled", "burnt", "mass_lost_kg"}; "ground" {"pga_mps2",
+//                        "pga_g", "duration_s", "peak_displacement_m", "record"}; per room the smoke layer
+//                        height, upper temperature and visibility over time (sampled at 1 Hz) and the first
+//                        untenable time; fires (ignitions); "real_time_factor"; "completed"
+//   RUNDIR/targets.csv   t,id,x,y,z,qx,qy,qz,qw,burnt_fraction at sample_hz (the model origin in the map frame)
+//   RUNDIR/ground.csv    t,dx,dy,dz (ground displacement) at sample_hz
+//   RUNDIR/fires.csv     t,fire,x,y,z,hrr_kw at sample_hz
+//   RUNDIR/rooms.csv     t,room,layer_height_m,upper_temperature_c,soot_density_kg_m3,extinction_per_m,
+//                        visibility_m,untenable at sample_hz
+// Displacements and tilts are measured relative to the ground (a target carried along by the shaking
+// floor has not moved): displacement = horizontal distance of the model origin from where it started
+// on the ground; slid = max displacement > 1 cm; toppled = final tilt > 45 degrees; burnt = ignited.
+// Files are written to a temporary folder renamed onto RUNDIR at the end; a cancelled run is still
+// written, with "completed": false and the samples up to the cancel.
+#pragma once
+#include <glm/vec3.hpp>
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bsvr/core/Pose.h"
+#include "bsvr/core/Progress.h"
+#include "bsvr/core/Result.h"
+#include "bsvr/scenario/Scenario.h"
+
+namespace bsvr::scenario {
+
+struct TargetOutcome {
+  std::string id;
+  double displacementM = 0.0, maxDisplacementM = 0.0;
+  double tiltDeg = 0.0, maxTiltDeg = 0.0;
+  bool slid = false, toppled = false, burnt = false;
+  double massLostKg = 0.0;
+  double ignitionTimeS = -1.0;  // -1: never
+};
+
+struct RoomOutcome {
+  std::string name;
+  double minLayerHeightM = 0.0, maxTemperatureC = 20.0, minVisibilityM = 100.0;
+  double firstUntenableS = -1.0;  // -1: never
+};
+
+struct RunSummary {
+  std::vector<TargetOutcome> targets;
+  std::vector<RoomOutcome> rooms;
+  double pgaMps2 = 0.0, groundDurationS = 0.0, peakGroundDisplacementM = 0.0;
+  std::string groundRecord;
+  std::size_t steps = 0;
+  double simulatedS = 0.0, wallS = 0.0, realTimeFactor = 0.0;
+  bool completed = false;
+  std::vector<std::string> warnings;
+};
+
+struct SimulateOptions {
+  int solverIterations = 10;
+  double hazardStepS = 0.05;  // fire and smoke step (the physics keeps its own fixed step)
+};
+
+// Errors: the scene or map cannot be read (named), a target model that cannot be read, a target with
+// zero mass, a fire outside the map's bounds, an output folder that cannot be written.
+core::Result<RunSummary> simulate(const Scenario& scenario, const std::filesystem::path& runDir,
+                                  const SimulateOptions& options, core::Progress& progress);
+
+// --- reading a run back (bsvr render RUNDIR --time T) ---
+
+struct RunTargetInfo {
+  std::string id;
+  std::filesystem::path model;  // empty for primitives
+  std::string shape;            // primitive: box | cylinder | sphere
+  glm::dvec3 size{0.0};         // primitive box size, or (2r, 2r, h) for cylinders and spheres
+  std::string modelUnits = "m";
+  double modelScale = 1.0;
+  char modelUpAxis = 'z';
+  bool baseCentreOrigin = true;
+  double yawOffsetDeg = 0.0;
+};
+
+struct RunState {
+  double time = 0.0;
+  std::map<std::string, core::Pose> poses;      // per target
+  std::map<std::string, double> burnt;          // burnt fraction per target
+  glm::dvec3 groundDisplacement{0.0};
+  struct FireState {
+    glm::dvec3 position{0.0};
+    double hrrKw = 0.0;
+  };
+  std::vector<FireState> fires;
+  struct RoomState {
+    std::string name;
+    std::vector<glm::dvec2> polygon;
+    double floorZ = 0.0, ceilingM = 2.5;
+    double layerHeightM = 0.0, extinctionPerM = 0.0, temperatureC = 20.0;
+  };
+  std::vector<RoomState> rooms;
+};
+
+struct RunData {
+  std::filesystem::path dir;
+  std::optional<std::filesystem::path> mapDir;  // the scene's or scenario's map bundle
+  bool groundPlane = false;
+  double durationS = 0.0;
+  bool completed = false;
+  std::vector<RunTargetInfo> targets;
+  // The state at time t: samples at or before t (the last one at or before t; t outside the run is
+  // clamped to it).
+  RunState at(double t) const;
+
+  // Samples, for at().
+  std::vector<double> times;
+  std::vector<std::map<std::string, std::pair<core::Pose, double>>> targetSamples;
+  std::vector<glm::dvec3> groundSamples;
+  std::vector<std::vector<RunState::FireState>> fireSamples;
+  std::vector<std::vector<RunState::RoomState>> roomSamples;
+};
+
+core::Result<RunData> readRun(const std::filesystem::path& runDir);
+
+}  // namespace bsvr::scenario

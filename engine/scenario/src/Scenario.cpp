@@ -1,0 +1,541 @@
+#include "bsvr/scenario/Scenario.h"
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "bsvr/building/Description.h"
+
+namespace bsvr::scenario {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// Reads fields of one JSON object strictly: every key must be consumed or it is reported unknown.
+struct Fields {
+  const json& j;
+  std::string at;  // JSON path, e.g. "hazards[1]"
+  std::string& error;
+  std::set<std::string> used;
+
+  bool fail(const std::string& field, const std::string& what) {
+    if (error.empty()) error = (at.empty() ? field : (field.empty() ? at : at + "." + field)) + ": " + what;
+    return false;
+  }
+  bool has(const std::string& k) const { return j.contains(k); }
+  const json* get(const std::string& k) {
+    used.insert(k);
+    return j.contains(k) ? &j[k] : nullptr;
+  }
+  bool number(const std::string& k, double& out, bool required = false) {
+    const json* v = get(k);
+    if (!v) return required ? fail(k, "missing") : true;
+    if (!v->is_number()) return fail(k, "expected a number");
+    out = v->get<double>();
+    if (!std::isfinite(out)) return fail(k, "not a finite number");
+    return true;
+  }
+  bool optNumber(const std::string& k, std::optional<double>& out) {
+    if (!has(k)) return (used.insert(k), true);
+    double v = 0.0;
+    if (!number(k, v)) return false;
+    out = v;
+    return true;
+  }
+  bool string(const std::string& k, std::string& out, bool required = false) {
+    const json* v = get(k);
+    if (!v) return required ? fail(k, "missing") : true;
+    if (!v->is_string()) return fail(k, "expected a string");
+    out = v->get<std::string>();
+    return true;
+  }
+  bool boolean(const std::string& k, bool& out) {
+    const json* v = get(k);
+    if (!v) return true;
+    if (!v->is_boolean()) return fail(k, "expected true or false");
+    out = v->get<bool>();
+    return true;
+  }
+  bool vec(const std::string& k, int n, std::vector<double>& out, bool required = false) {
+    const json* v = get(k);
+    if (!v) return required ? fail(k, "missing") : true;
+    if (!v->is_array() || static_cast<int>(v->size()) != n)
+      return fail(k, "expected " + std::to_string(n) + " numbers");
+    out.clear();
+    for (const auto& x : *v) {
+      if (!x.is_number() || !std::isfinite(x.get<double>())) return fail(k, "expected finite numbers");
+      out.push_back(x.get<double>());
+    }
+    return true;
+  }
+  bool positive(const std::string& k, double v) { return v > 0.0 ? true : fail(k, "must be > 0"); }
+  bool done() {
+    if (!error.empty()) return false;
+    for (const auto& [key, value] : j.items())
+      if (!used.count(key)) return fail(key, "unknown key");
+    return true;
+  }
+};
+
+bool parsePrimitive(Fields& f, PrimitiveTarget& t) {
+  f.string("id", t.id, true);
+  f.string("shape", t.shape, true);
+  if (!f.error.empty()) return false;
+  std::vector<double> v;
+  if (t.shape == "box") {
+    if (!f.vec("size", 3, v, true)) return false;
+    t.size = {v[0], v[1], v[2]};
+    if (t.size.x <= 0 || t.size.y <= 0 || t.size.z <= 0) return f.fail("size", "every side must be > 0");
+  } else if (t.shape == "cylinder") {
+    if (!f.number("radius", t.radius, true) || !f.positive("radius", t.radius)) return false;
+    if (!f.number("height", t.height, true) || !f.positive("height", t.height)) return false;
+  } else if (t.shape == "sphere") {
+    if (!f.number("radius", t.radius, true) || !f.positive("radius", t.radius)) return false;
+  } else {
+    return f.fail("shape", "'" + t.shape + "' is not box, cylinder or sphere");
+  }
+  if (!f.number("mass_kg", t.massKg, true)) return false;
+  if (t.massKg <= 0.0) return f.fail("mass_kg", "must be > 0 (a target needs a mass)");
+  if (!f.number("friction", t.friction) || t.friction < 0.0) return f.fail("friction", "must be >= 0");
+  if (!f.number("restitution", t.restitution) || t.restitution < 0.0 || t.restitution > 1.0)
+    return f.fail("restitution", "must be within 0..1");
+  if (!f.vec("position", 3, v, true)) return false;
+  t.position = {v[0], v[1], v[2]};
+  f.number("yaw_deg", t.yawDeg);
+  f.boolean("combustible", t.combustible);
+  f.string("material", t.material);
+  return f.done();
+}
+
+bool parseOverride(Fields& f, TargetOverride& o) {
+  f.string("id", o.id, true);
+  f.optNumber("mass_kg", o.massKg);
+  f.optNumber("friction", o.friction);
+  f.optNumber("restitution", o.restitution);
+  f.optNumber("yaw_deg", o.yawDeg);
+  std::vector<double> v;
+  if (f.has("position")) {
+    if (!f.vec("position", 3, v)) return false;
+    o.position = glm::dvec3(v[0], v[1], v[2]);
+  }
+  if (f.has("combustible")) {
+    bool c = false;
+    f.boolean("combustible", c);
+    o.combustible = c;
+  }
+  if (!f.error.empty()) return false;
+  if (o.massKg && *o.massKg <= 0.0) return f.fail("mass_kg", "must be > 0");
+  if (o.friction && *o.friction < 0.0) return f.fail("friction", "must be >= 0");
+  if (o.restitution && (*o.restitution < 0.0 || *o.restitution > 1.0)) return f.fail("restitution", "must be within 0..1");
+  return f.done();
+}
+
+// One record component: {"record", "format", "dt", "units"}.
+bool parseRecord(Fields& f, const fs::path& baseDir, hazards::AccelerationRecord& out, std::string& description) {
+  std::string record, format = "series", units = "mps2";
+  double dt = 0.0;
+  if (!f.string("record", record, true) || !f.string("format", format) || !f.string("units", units)) return false;
+  const fs::path file = fs::path(record).is_absolute() ? fs::path(record) : (baseDir / record).lexically_normal();
+  description = file.string();
+  core::Result<hazards::AccelerationRecord> r = core::fail("unset");
+  if (format == "at2") {
+    if (f.has("dt")) return f.fail("dt", "an AT2 file states its own DT; remove \"dt\"");
+    if (f.has("units")) return f.fail("units", "AT2 records are in g; remove \"units\"");
+    r = hazards::readAt2(file);
+  } else if (format == "series") {
+    if (!f.number("dt", dt, true)) return false;
+    if (dt <= 0.0) return f.fail("dt", "must be > 0");
+    r = hazards::readSeries(file, dt, units);
+  } else {
+    return f.fail("format", "unknown record format '" + format + "' (expected at2 or series)");
+  }
+  if (!r) return f.fail("record", r.message());
+  out = std::move(*r);
+  return true;
+}
+
+bool parseEarthquake(Fields& f, const fs::path& baseDir, EarthquakeSpec& e) {
+  f.get("type");
+  if (f.has("synthetic") == f.has("record"))
+    return f.fail("", "give exactly one of \"record\" (a file) or \"synthetic\" (a sine or a sweep)");
+  std::vector<std::string> parts;
+  if (f.has("synthetic")) {
+    const json* s = f.get("synthetic");
+    if (!s->is_object()) return f.fail("synthetic", "expected an object");
+    Fields g{*s, f.at + ".synthetic", f.error, {}};
+    std::string kind;
+    double amplitude = 0.0, duration = 0.0, dt = 0.005;
+    g.string("kind", kind, true);
+    g.number("amplitude_g", amplitude, true);
+    g.number("duration_s", duration, true);
+    g.number("dt", dt);
+    if (!f.error.empty()) return false;
+    core::Result<hazards::AccelerationRecord> r = core::fail("unset");
+    if (kind == "sine") {
+      double freq = 0.0;
+      if (!g.number("frequency_hz", freq, true)) return false;
+      r = hazards::sineMotion(amplitude, freq, duration, dt);
+    } else if (kind == "sweep") {
+      double f0 = 0.0, f1 = 0.0;
+      if (!g.number("f0_hz", f0, true) || !g.number("f1_hz", f1, true)) return false;
+      r = hazards::sineSweep(amplitude, f0, f1, duration, dt);
+    } else {
+      return g.fail("kind", "'" + kind + "' is not sine or sweep");
+    }
+    if (!g.done()) return false;
+    if (!r) return f.fail("synthetic", r.message());
+    parts.push_back(r->source);
+    e.components.horizontal1 = std::move(*r);
+  } else {
+    hazards::AccelerationRecord rec;
+    std::string desc;
+    // The first component's fields sit on the hazard itself.
+    Fields own{f.j, f.at, f.error, {}};
+    own.used = {"type", "synthetic", "scale_to_pga_g", "direction_deg", "start_s", "horizontal2", "vertical"};
+    if (!parseRecord(own, baseDir, rec, desc)) return false;
+    for (const char* k : {"record", "format", "dt", "units"}) f.used.insert(k);
+    parts.push_back(desc);
+    e.components.horizontal1 = std::move(rec);
+    for (const char* key : {"horizontal2", "vertical"}) {
+      const json* c = f.get(key);
+      if (!c) continue;
+      if (!c->is_object()) return f.fail(key, "expected an object {record, format, dt, units}");
+      Fields g{*c, f.at + "." + key, f.error, {}};
+      hazards::AccelerationRecord r2;
+      if (!parseRecord(g, baseDir, r2, desc) || !g.done()) return false;
+      parts.push_back(std::string(key) + " " + desc);
+      (std::string(key) == "vertical" ? e.components.vertical : e.components.horizontal2) = std::move(r2);
+    }
+  }
+  std::optional<double> pga;
+  if (!f.optNumber("scale_to_pga_g", pga)) return false;
+  if (pga && *pga <= 0.0) return f.fail("scale_to_pga_g", "must be > 0");
+  e.options.scale_to_pga_g = pga;
+  f.number("direction_deg", e.options.direction_deg);
+  f.number("start_s", e.options.start_s);
+  if (!f.done()) return false;
+  for (const std::string& p : parts) e.description += (e.description.empty() ? "" : " + ") + p;
+  return true;
+}
+
+bool parseFire(Fields& f, hazards::FireDesc& d) {
+  f.get("type");
+  std::vector<double> v;
+  f.string("id", d.id);
+  if (!f.vec("position", 3, v, true)) return false;
+  d.position = {v[0], v[1], v[2]};
+  std::string growth = "medium", decay = "none";
+  f.string("growth", growth);
+  if (f.has("alpha_kw_s2")) {
+    if (!f.number("alpha_kw_s2", d.alpha_kw_s2) || !f.positive("alpha_kw_s2", d.alpha_kw_s2)) return false;
+    d.growth = hazards::FireGrowth::Custom;
+    if (f.has("growth")) return f.fail("growth", "give growth or alpha_kw_s2, not both");
+  } else {
+    auto g = hazards::parseFireGrowth(growth);
+    if (!g) return f.fail("growth", g.message());
+    d.growth = *g;
+  }
+  if (!f.number("q_max_kw", d.q_max_kw, true) || !f.positive("q_max_kw", d.q_max_kw)) return false;
+  f.number("start_s", d.start_s);
+  f.string("decay", decay);
+  auto dc = hazards::parseFireDecay(decay);
+  if (!dc) return f.fail("decay", dc.message());
+  d.decay = *dc;
+  f.number("fuel_energy_mj", d.fuel_energy_mj);
+  f.number("decay_start_s", d.decay_start_s);
+  f.number("decay_time_s", d.decay_time_s);
+  f.number("radiative_fraction", d.radiative_fraction);
+  f.number("soot_yield", d.soot_yield);
+  f.number("heat_of_combustion_mj_kg", d.heat_of_combustion_mj_kg);
+  if (!f.done()) return false;
+  if (auto fire = hazards::Fire::create(d); !fire) return f.fail("", fire.message());
+  return true;
+}
+
+bool parseRooms(Fields& f, const json& list, std::vector<hazards::RoomDesc>& rooms) {
+  if (!list.is_array()) return f.fail("rooms", "expected a list");
+  std::vector<std::vector<std::string>> targets;
+  std::map<std::string, int> index;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    Fields g{list[i], "rooms[" + std::to_string(i) + "]", f.error, {}};
+    if (!list[i].is_object()) return g.fail("", "expected an object");
+    hazards::RoomDesc r;
+    g.string("name", r.name, true);
+    std::vector<double> lo, hi;
+    if (g.has("polygon")) {
+      const json* p = g.get("polygon");
+      if (!p->is_array() || p->size() < 3) return g.fail("polygon", "expected at least 3 [x, y] points");
+      for (const auto& q : *p) {
+        if (!q.is_array() || q.size() != 2 || !q[0].is_number() || !q[1].is_number())
+          return g.fail("polygon", "expected [x, y] points");
+        r.polygon.push_back({q[0].get<double>(), q[1].get<double>()});
+      }
+    } else {
+      if (!g.vec("min", 2, lo, true) || !g.vec("max", 2, hi, true)) return false;
+      if (hi[0] <= lo[0] || hi[1] <= lo[1]) return g.fail("max", "must exceed min in x and y");
+      r.polygon = {{lo[0], lo[1]}, {hi[0], lo[1]}, {hi[0], hi[1]}, {lo[0], hi[1]}};
+    }
+    g.number("ceiling_height_m", r.ceiling_height_m);
+    g.number("floor_z", r.floor_z);
+    g.number("leakage_area_m2", r.leakage_area_m2);
+    std::vector<std::string> to;
+    if (const json* ops = g.get("openings")) {
+      if (!ops->is_array()) return g.fail("openings", "expected a list");
+      for (std::size_t k = 0; k < ops->size(); ++k) {
+        Fields o{(*ops)[k], g.at + ".openings[" + std::to_string(k) + "]", f.error, {}};
+        hazards::Opening op;
+        std::string dest;
+        o.string("to", dest, true);
+        o.number("width_m", op.width_m);
+        o.number("sill_m", op.sill_m);
+        o.number("soffit_m", op.soffit_m);
+        if (!o.done()) return false;
+        r.openings.push_back(op);
+        to.push_back(dest);
+      }
+    }
+    if (!g.done()) return false;
+    if (index.count(r.name)) return g.fail("name", "room '" + r.name + "' is listed twice");
+    index[r.name] = static_cast<int>(rooms.size());
+    rooms.push_back(r);
+    targets.push_back(to);
+  }
+  for (std::size_t i = 0; i < rooms.size(); ++i)
+    for (std::size_t k = 0; k < targets[i].size(); ++k) {
+      const std::string& dest = targets[i][k];
+      if (dest == "outside") {
+        rooms[i].openings[k].to = hazards::Opening::kOutside;
+      } else if (auto it = index.find(dest); it != index.end() && it->second != static_cast<int>(i)) {
+        rooms[i].openings[k].to = it->second;
+      } else {
+        return f.fail("rooms[" + std::to_string(i) + "].openings[" + std::to_string(k) + "].to",
+                      "'" + dest + "' is not another room's name or \"outside\"");
+      }
+    }
+  return true;
+}
+
+bool inside(const building::RoomSpec& r, const glm::dvec2& p) {
+  return p.x > r.min.x && p.x < r.max.x && p.y > r.min.y && p.y < r.max.y;
+}
+
+// Rooms and their doors from a sample-building description: a door joins the rooms found a little
+// way in front of and behind it (or a room and the outside for an exit).
+core::Result<std::vector<hazards::RoomDesc>> roomsFromBuilding(const fs::path& file) {
+  auto d = building::readDescription(file);
+  if (!d) return d.error();
+  std::vector<hazards::RoomDesc> rooms;
+  for (const building::RoomSpec& r : d->rooms) {
+    hazards::RoomDesc room;
+    room.name = r.name;
+    room.polygon = {{r.min.x, r.min.y}, {r.max.x, r.min.y}, {r.max.x, r.max.y}, {r.min.x, r.max.y}};
+    room.ceiling_height_m = d->wallHeight;
+    rooms.push_back(room);
+  }
+  auto roomAt = [&](const glm::dvec2& p) {
+    for (std::size_t i = 0; i < d->rooms.size(); ++i)
+      if (inside(d->rooms[i], p)) return static_cast<int>(i);
+    return -1;
+  };
+  for (const building::WallSpec& w : d->walls) {
+    const glm::dvec2 dir = glm::normalize(w.to - w.from);
+    const glm::dvec2 n(-dir.y, dir.x);
+    for (const building::DoorSpec& door : w.doors) {
+      const glm::dvec2 c = w.from + dir * door.offset;
+      const double probe = 0.5 * w.thickness + 0.25;
+      const int a = roomAt(c + n * probe), b = roomAt(c - n * probe);
+      hazards::Opening op;
+      op.width_m = door.width;
+      op.sill_m = 0.0;
+      op.soffit_m = door.height;
+      if (a >= 0 && b >= 0 && a != b) {
+        op.to = b;
+        rooms[static_cast<std::size_t>(a)].openings.push_back(op);
+      } else if ((a >= 0) != (b >= 0)) {
+        op.to = hazards::Opening::kOutside;
+        rooms[static_cast<std::size_t>(a >= 0 ? a : b)].openings.push_back(op);
+      }
+    }
+  }
+  // Gaps in the walls along a room's edges (a passage without a door) are openings too, as tall as
+  // the room: the edge is walked in 5 cm steps and the runs no wall covers become openings to the
+  // room beyond (each pair once, from the lower index).
+  auto covered = [&](const glm::dvec2& p) {
+    for (const building::WallSpec& w : d->walls) {
+      const glm::dvec2 ab = w.to - w.from;
+      const double len2 = glm::dot(ab, ab);
+      if (len2 <= 0.0) continue;
+      const double s = glm::dot(p - w.from, ab) / len2;
+      const double half = 0.5 * w.thickness / std::sqrt(len2);
+      if (s < -half || s > 1.0 + half) continue;
+      if (glm::length(w.from + std::clamp(s, 0.0, 1.0) * ab - p) <= 0.5 * w.thickness + 0.02) return true;
+    }
+    return false;
+  };
+  constexpr double kStep = 0.05;
+  for (std::size_t i = 0; i < d->rooms.size(); ++i) {
+    const building::RoomSpec& r = d->rooms[i];
+    const glm::dvec2 corners[4] = {r.min, {r.max.x, r.min.y}, r.max, {r.min.x, r.max.y}};
+    for (int e = 0; e < 4; ++e) {
+      const glm::dvec2 a = corners[e], b = corners[(e + 1) % 4];
+      const glm::dvec2 dir = glm::normalize(b - a);
+      const glm::dvec2 outward(dir.y, -dir.x);  // corners run counter-clockwise
+      const int steps = static_cast<int>(std::floor(glm::length(b - a) / kStep));
+      int runStart = -1, runOther = -2;
+      auto close = [&](int end) {
+        if (runStart < 0) return;
+        const double width = (end - runStart) * kStep;
+        if (width >= 0.3 && (runOther == hazards::Opening::kOutside || runOther > static_cast<int>(i))) {
+          hazards::Opening op;
+          op.to = runOther;
+          op.width_m = width;
+          op.soffit_m = d->wallHeight;
+          rooms[i].openings.push_back(op);
+        }
+        runStart = -1;
+      };
+      for (int k = 1; k < steps; ++k) {  // the corners themselves belong to walls
+        const glm::dvec2 p = a + dir * (k * kStep);
+        const int other = roomAt(p + outward * 0.3);
+        const bool open = !covered(p) && other != static_cast<int>(i);
+        const int dest = other >= 0 ? other : hazards::Opening::kOutside;
+        if (open && runStart >= 0 && dest != runOther) close(k);
+        if (open && runStart < 0) runStart = k, runOther = dest;
+        if (!open) close(k);
+      }
+      close(steps);
+    }
+  }
+  return rooms;
+}
+
+}  // namespace
+
+core::Result<Scenario> parseScenario(const std::string& text, const fs::path& path, const fs::path& baseDir) {
+  json j;
+  try {
+    j = json::parse(text, nullptr, true, /*ignore_comments=*/true);
+  } catch (const json::parse_error& e) {
+    return core::fail("scenario::readScenario(): {}: not valid JSON: {}", path.string(), e.what());
+  }
+  if (!j.is_object()) return core::fail("scenario::readScenario(): {}: expected a JSON object", path.string());
+  std::string error;
+  Fields f{j, "", error, {}};
+  auto failed = [&]() { return core::fail("scenario::readScenario(): {}: {}", path.string(), error); };
+  auto resolve = [&](const std::string& p) {
+    return fs::path(p).is_absolute() ? fs::path(p) : (baseDir / p).lexically_normal();
+  };
+  Scenario s;
+  s.path = path;
+  double version = 0;
+  if (!f.number("version", version, true)) return failed();
+  if (version != 1.0) return (f.fail("version", "expected 1"), failed());
+  std::string scene, map, ground;
+  f.string("scene", scene);
+  f.string("map", map);
+  f.string("ground", ground);
+  if (!error.empty()) return failed();
+  if (!ground.empty() && ground != "plane") return (f.fail("ground", "expected \"plane\""), failed());
+  s.groundPlane = ground == "plane";
+  if (!scene.empty() && !map.empty()) return (f.fail("map", "give \"scene\" or \"map\", not both"), failed());
+  if (scene.empty() && map.empty() && !s.groundPlane)
+    return (f.fail("scene", "missing: give \"scene\" (scene.json), \"map\" (a map bundle) or \"ground\": \"plane\""), failed());
+  std::error_code ec;
+  if (!scene.empty()) {
+    s.scene = resolve(scene);
+    if (!fs::is_regular_file(*s.scene, ec)) return (f.fail("scene", "no such file: " + s.scene->string()), failed());
+  }
+  if (!map.empty()) {
+    s.map = resolve(map);
+    if (!fs::is_directory(*s.map, ec)) return (f.fail("map", "no such folder: " + s.map->string()), failed());
+  }
+  f.number("duration_s", s.durationS);
+  double seed = static_cast<double>(s.seed);
+  f.number("seed", seed);
+  f.number("time_step_s", s.timeStepS);
+  f.number("sample_hz", s.sampleHz);
+  if (!error.empty()) return failed();
+  if (s.durationS <= 0.0) return (f.fail("duration_s", "must be > 0"), failed());
+  if (seed < 0 || seed != std::floor(seed)) return (f.fail("seed", "expected a whole number >= 0"), failed());
+  s.seed = static_cast<std::uint64_t>(seed);
+  if (s.timeStepS <= 0.0 || s.timeStepS > 0.05) return (f.fail("time_step_s", "must be within (0, 0.05] s"), failed());
+  if (s.sampleHz <= 0.0 || s.sampleHz > 1.0 / s.timeStepS)
+    return (f.fail("sample_hz", "must be > 0 and at most the physics rate"), failed());
+
+  if (const json* targets = f.get("targets")) {
+    if (!targets->is_array()) return (f.fail("targets", "expected a list"), failed());
+    std::set<std::string> ids;
+    for (std::size_t i = 0; i < targets->size(); ++i) {
+      const json& t = (*targets)[i];
+      Fields g{t, "targets[" + std::to_string(i) + "]", error, {}};
+      if (!t.is_object()) return (g.fail("", "expected an object"), failed());
+      if (t.contains("shape")) {
+        PrimitiveTarget p;
+        if (!parsePrimitive(g, p)) return failed();
+        if (!ids.insert(p.id).second) return (g.fail("id", "'" + p.id + "' is listed twice"), failed());
+        s.primitives.push_back(p);
+      } else {
+        TargetOverride o;
+        if (!parseOverride(g, o)) return failed();
+        if (!ids.insert(o.id).second) return (g.fail("id", "'" + o.id + "' is listed twice"), failed());
+        s.overrides.push_back(o);
+      }
+    }
+  }
+  if (f.has("rooms") && f.has("rooms_from_building"))
+    return (f.fail("rooms", "give \"rooms\" or \"rooms_from_building\", not both"), failed());
+  if (const json* rooms = f.get("rooms")) {
+    if (!parseRooms(f, *rooms, s.rooms)) return failed();
+  }
+  std::string fromBuilding;
+  if (!f.string("rooms_from_building", fromBuilding)) return failed();
+  if (!fromBuilding.empty()) {
+    auto rooms = roomsFromBuilding(resolve(fromBuilding));
+    if (!rooms) return (f.fail("rooms_from_building", rooms.message()), failed());
+    s.rooms = std::move(*rooms);
+  }
+  if (const json* hazards = f.get("hazards")) {
+    if (!hazards->is_array()) return (f.fail("hazards", "expected a list"), failed());
+    for (std::size_t i = 0; i < hazards->size(); ++i) {
+      const json& h = (*hazards)[i];
+      Fields g{h, "hazards[" + std::to_string(i) + "]", error, {}};
+      if (!h.is_object() || !h.contains("type") || !h["type"].is_string())
+        return (g.fail("type", "expected \"earthquake\" or \"fire\""), failed());
+      const std::string type = h["type"].get<std::string>();
+      if (type == "earthquake") {
+        EarthquakeSpec e;
+        if (!parseEarthquake(g, baseDir, e)) return failed();
+        if (auto gm = hazards::GroundMotion::create(e.components, e.options); !gm)
+          return (g.fail("", gm.message()), failed());
+        s.earthquakes.push_back(std::move(e));
+      } else if (type == "fire") {
+        hazards::FireDesc d;
+        if (!parseFire(g, d)) return failed();
+        if (d.id.empty()) d.id = "fire" + std::to_string(s.fires.size() + 1);
+        s.fires.push_back(d);
+      } else {
+        return (g.fail("type", "'" + type + "' is not earthquake or fire"), failed());
+      }
+    }
+  }
+  if (s.earthquakes.size() > 1) return (f.fail("hazards", "at most one earthquake per scenario"), failed());
+  if (!f.done()) return failed();
+  return s;
+}
+
+core::Result<Scenario> readScenario(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return core::fail("scenario::readScenario(): {}: cannot open", path.string());
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseScenario(ss.str(), path, path.has_parent_path() ? path.parent_path() : fs::path("."));
+}
+
+}  // namespace bsvr::scenario

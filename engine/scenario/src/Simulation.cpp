@@ -1,0 +1,518 @@
+#include "bsvr/scenario/Simulation.h"
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/constants.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <memory>
+
+#include "bsvr/core/Log.h"
+#include "bsvr/hazards/HazardField.h"
+#include "bsvr/io/Gltf.h"
+#include "bsvr/io/Ply.h"
+#include "bsvr/physics/World.h"
+#include "bsvr/scene/Scene.h"
+#include "bsvr/scene/TargetModel.h"
+
+namespace bsvr::scenario {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kFn = "scenario::simulate()";
+
+struct Body {
+  RunTargetInfo info;
+  physics::BodyId id;
+  double mass = 0.0;
+  double height = 0.0;  // of the model / primitive, for the fuel item's centre
+  bool combustible = false;
+  std::string material;
+  core::Pose start;
+  int fuelItem = -1;
+  TargetOutcome outcome;
+};
+
+double tiltDeg(const core::Pose& p) {
+  const glm::dvec3 up = p.rotation() * glm::dvec3(0, 0, 1);
+  return glm::degrees(std::acos(std::clamp(up.z, -1.0, 1.0)));
+}
+
+// Heat of combustion by material (MJ/kg, effective; SFPE handbook orders of magnitude).
+double heatOfCombustion(const std::string& material) {
+  if (material == "wood") return 17.0;
+  if (material == "plastic") return 30.0;
+  if (material == "upholstery" || material == "foam") return 25.0;
+  if (material == "paper") return 16.0;
+  return 20.0;
+}
+
+double criticalFlux(const std::string& material) {
+  if (material == "upholstery" || material == "foam" || material == "paper" || material == "fabric") return 10.0;
+  if (material == "wood") return 12.5;
+  return 15.0;  // plastics and unknown
+}
+
+core::Status writeText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) return core::fail("{}: {}: cannot write", kFn, path.string());
+  out << text;
+  if (!out) return core::fail("{}: {}: write failed (disk full?)", kFn, path.string());
+  return {};
+}
+
+std::string fmt6(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6f", v);
+  return buf;
+}
+
+}  // namespace
+
+core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, const SimulateOptions& options,
+                                  core::Progress& progress) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  RunSummary summary;
+
+  // --- the scene ---
+  std::optional<scene::Scene> sceneFile;
+  std::optional<fs::path> mapDir = sc.map;
+  if (sc.scene) {
+    auto s = scene::readScene(*sc.scene);
+    if (!s) return s.error();
+    sceneFile = std::move(*s);
+    mapDir = sceneFile->mapDir;
+  }
+
+  physics::WorldOptions wo;
+  wo.fixedStep = sc.timeStepS;
+  wo.seed = sc.seed;
+  wo.solverIterations = options.solverIterations;
+  auto worldResult = physics::createWorld(wo);
+  if (!worldResult) return worldResult.error();
+  std::unique_ptr<physics::World> world = std::move(*worldResult);
+
+  // The ground: the map's polygons (walls, floor) plus an infinite floor under them, so that holes in
+  // the scanned floor do not swallow targets. Friction and restitution multiply in a contact, so the
+  // ground's 1.0 lets each target's own values act.
+  glm::dvec3 lo(-10.0, -10.0, 0.0), hi(10.0, 10.0, 2.6);
+  bool haveBounds = false;
+  if (mapDir) {
+    std::error_code ec;
+    if (!fs::is_directory(*mapDir, ec)) return core::fail("{}: map bundle {}: no such folder", kFn, mapDir->string());
+    const fs::path polygons = *mapDir / "polygons.glb";
+    if (fs::exists(polygons)) {
+      auto model = io::readGltf(polygons);
+      if (!model) return model.error();
+      const core::Mesh mesh = model->flatten();
+      auto id = world->addStaticMesh(mesh, 1.0, 1.0);
+      if (!id) return core::fail("{}: {}: {}", kFn, polygons.string(), id.message());
+      glm::vec3 a, b;
+      if (mesh.bounds(a, b)) lo = a, hi = b, haveBounds = true;
+    } else {
+      summary.warnings.push_back("map " + mapDir->string() +
+                                 " has no polygons.glb (run `bsvr polygonize`): targets stand on an infinite floor, "
+                                 "without walls");
+      if (fs::exists(*mapDir / "cloud.ply")) {
+        auto cloud = io::readPly(*mapDir / "cloud.ply");
+        glm::vec3 a, b;
+        if (cloud && cloud->bounds(a, b)) lo = a, hi = b, haveBounds = true;
+      }
+    }
+  }
+  // Under a map the infinite floor sits 1 cm below the polygon floor: it only catches what falls
+  // through a hole, and two coplanar grounds do not fight over the contacts.
+  if (mapDir || sc.groundPlane) world->addGroundPlane(mapDir ? -0.01 : 0.0, 1.0, 1.0);
+
+  // --- targets ---
+  std::vector<Body> bodies;
+  std::map<std::string, const TargetOverride*> overrides;
+  for (const TargetOverride& o : sc.overrides) overrides[o.id] = &o;
+  std::map<std::string, physics::Shape> shapeCache;
+  if (sceneFile) {
+    for (const scene::PlacedTarget& t : sceneFile->targets) {
+      Body b;
+      b.info.id = t.id;
+      b.info.model = t.spec.model;
+      b.info.modelUnits = t.spec.units;
+      b.info.modelScale = t.spec.scale;
+      b.info.modelUpAxis = t.spec.upAxis;
+      b.info.baseCentreOrigin = t.spec.baseCentreOrigin;
+      b.info.yawOffsetDeg = t.spec.yawOffsetDeg;
+      double mass = t.massKg, friction = t.spec.physics.friction, restitution = t.spec.physics.restitution;
+      core::Pose pose = t.pose;
+      b.combustible = t.spec.physics.combustible;
+      b.material = t.spec.physics.material;
+      if (auto it = overrides.find(t.id); it != overrides.end()) {
+        const TargetOverride& o = *it->second;
+        if (o.massKg) mass = *o.massKg;
+        if (o.friction) friction = *o.friction;
+        if (o.restitution) restitution = *o.restitution;
+        if (o.combustible) b.combustible = *o.combustible;
+        glm::dvec3 p = pose.translation();
+        double yaw = scene::markerYaw(pose);
+        if (o.position) p = *o.position;
+        if (o.yawDeg) yaw = glm::radians(*o.yawDeg);
+        pose = core::Pose::fromXYYaw(p.x, p.y, yaw, p.z);
+        overrides.erase(it);
+      }
+      if (!(mass > 0.0)) return core::fail("{}: target {}: mass {} kg; a target needs a mass > 0", kFn, t.id, mass);
+      const std::string key = t.spec.model.string() + "|" + t.spec.units + "|" + std::to_string(t.spec.scale) + "|" +
+                              t.spec.upAxis + "|" + std::to_string(t.spec.yawOffsetDeg) +
+                              (t.spec.baseCentreOrigin ? "|b" : "|m");
+      auto cached = shapeCache.find(key);
+      if (cached == shapeCache.end()) {
+        auto prepared = scene::prepareTarget(t.spec);
+        if (!prepared) return core::fail("{}: target {}: {}", kFn, t.id, prepared.message());
+        // The convex hull when the model is (nearly) convex — its closed volume fills 90 % of the
+        // hull — else a convex decomposition, so that a chair's or table's legs stand as legs.
+        const core::Mesh flat = prepared->model.flatten();
+        auto shape = physics::shapeFromMesh(flat, {});
+        if (!shape) return core::fail("{}: target {}: {}", kFn, t.id, shape.message());
+        auto hullMass = physics::massProperties(*shape);
+        const bool convex = prepared->volumeMethod == "closed mesh" && hullMass &&
+                            prepared->volumeM3 >= 0.9 * hullMass->volume;
+        if (!convex) {
+          physics::ShapeFromMeshOptions so;
+          so.method = physics::ShapeFromMeshOptions::Method::Decomposition;
+          shape = physics::shapeFromMesh(flat, so);
+          if (!shape) return core::fail("{}: target {}: {}", kFn, t.id, shape.message());
+        }
+        cached = shapeCache.emplace(key, std::move(*shape)).first;
+      }
+      physics::BodyDesc d;
+      d.name = t.id;
+      d.shape = cached->second;
+      d.mass = mass;
+      d.friction = friction;
+      d.restitution = restitution;
+      d.pose = pose;
+      auto id = world->addBody(d);
+      if (!id) return core::fail("{}: target {}: {}", kFn, t.id, id.message());
+      b.id = *id;
+      b.mass = mass;
+      b.height = t.size.z;
+      b.start = pose;
+      bodies.push_back(std::move(b));
+    }
+  }
+  if (!overrides.empty())
+    return core::fail("{}: {}: targets: '{}' overrides no target of the scene (a new target needs a \"shape\")", kFn,
+                      sc.path.string(), overrides.begin()->first);
+  for (const PrimitiveTarget& p : sc.primitives) {
+    Body b;
+    b.info.id = p.id;
+    b.info.shape = p.shape;
+    physics::Shape shape;
+    if (p.shape == "box") {
+      shape = physics::Shape::box(0.5 * p.size, core::Pose::fromXYYaw(0, 0, 0, 0.5 * p.size.z));
+      b.info.size = p.size;
+    } else if (p.shape == "cylinder") {
+      shape = physics::Shape::cylinder(p.radius, 0.5 * p.height, core::Pose::fromXYYaw(0, 0, 0, 0.5 * p.height));
+      b.info.size = {2 * p.radius, 2 * p.radius, p.height};
+    } else {
+      shape = physics::Shape::sphere(p.radius, core::Pose::fromXYYaw(0, 0, 0, p.radius));
+      b.info.size = {2 * p.radius, 2 * p.radius, 2 * p.radius};
+    }
+    physics::BodyDesc d;
+    d.name = p.id;
+    d.shape = shape;
+    d.mass = p.massKg;
+    d.friction = p.friction;
+    d.restitution = p.restitution;
+    d.pose = core::Pose::fromXYYaw(p.position.x, p.position.y, glm::radians(p.yawDeg), p.position.z);
+    auto id = world->addBody(d);
+    if (!id) return core::fail("{}: target {}: {}", kFn, p.id, id.message());
+    b.id = *id;
+    b.mass = p.massKg;
+    b.height = b.info.size.z;
+    b.start = d.pose;
+    b.combustible = p.combustible;
+    b.material = p.material;
+    bodies.push_back(std::move(b));
+  }
+  for (Body& b : bodies) b.outcome.id = b.info.id;
+
+  // --- earthquake ---
+  std::optional<hazards::GroundMotion> quake;
+  if (!sc.earthquakes.empty()) {
+    auto gm = hazards::GroundMotion::create(sc.earthquakes[0].components, sc.earthquakes[0].options);
+    if (!gm) return gm.error();
+    quake = std::move(*gm);
+    summary.pgaMps2 = quake->pga();
+    summary.groundDurationS = quake->duration();
+    summary.peakGroundDisplacementM = quake->peakHorizontalDisplacement();
+    summary.groundRecord = sc.earthquakes[0].description;
+    const hazards::GroundMotion* q = &*quake;
+    world->setGroundMotion([q](double t) {
+      const hazards::GroundState s = q->at(t);
+      return physics::GroundState{s.displacement, s.velocity};
+    });
+  }
+
+  // --- fire and smoke ---
+  std::optional<hazards::HazardField> field;
+  if (!sc.fires.empty()) {
+    std::vector<hazards::FuelItem> items;
+    for (Body& b : bodies) {
+      if (!b.combustible) continue;
+      hazards::FuelItem item;
+      item.id = b.info.id;
+      item.position = b.start.translation() + glm::dvec3(0, 0, 0.5 * b.height);
+      item.critical_flux_kw_m2 = criticalFlux(b.material);
+      item.heat_of_combustion_mj_kg = heatOfCombustion(b.material);
+      item.mass_kg = b.mass;
+      // Peak heat release of furniture grows with its fuel load: ~40 kW per kg (a 6.5 kg wooden chair
+      // ~260 kW, a 28 kg table ~1.1 MW), within the range of furniture calorimeter tests.
+      item.q_max_kw = std::clamp(40.0 * b.mass, 50.0, 3000.0);
+      b.fuelItem = static_cast<int>(items.size());
+      items.push_back(item);
+    }
+    std::optional<hazards::Bounds3> bounds;
+    if (haveBounds) bounds = hazards::Bounds3{lo - glm::dvec3(0.5, 0.5, 0.5), hi + glm::dvec3(0.5, 0.5, 1.0)};
+    auto fm = hazards::FireModel::create(sc.fires, items, bounds);
+    if (!fm) return core::fail("{}: {}: {}", kFn, sc.path.string(), fm.message());
+    std::vector<hazards::RoomDesc> rooms = sc.rooms;
+    if (rooms.empty()) {
+      hazards::RoomDesc r;
+      r.name = "all";
+      r.polygon = {{lo.x, lo.y}, {hi.x, lo.y}, {hi.x, hi.y}, {lo.x, hi.y}};
+      r.ceiling_height_m = std::max(2.0, hi.z - std::min(0.0, lo.z));
+      rooms.push_back(r);
+      summary.warnings.push_back("no rooms given: the smoke fills one room spanning the map (" +
+                                 std::to_string(hi.x - lo.x) + " x " + std::to_string(hi.y - lo.y) + " m)");
+    }
+    auto sm = hazards::SmokeModel::create(rooms);
+    if (!sm) return core::fail("{}: {}: rooms: {}", kFn, sc.path.string(), sm.message());
+    auto hf = hazards::HazardField::create(std::move(*fm), std::move(*sm));
+    if (!hf) return core::fail("{}: {}: {}", kFn, sc.path.string(), hf.message());
+    field = std::move(*hf);
+  }
+
+  // --- the loop ---
+  std::string targetsCsv = "t,id,x,y,z,qx,qy,qz,qw,burnt_fraction\n";
+  std::string groundCsv = "t,dx,dy,dz\n";
+  std::string firesCsv = "t,fire,x,y,z,hrr_kw\n";
+  std::string roomsCsv =
+      "t,room,layer_height_m,upper_temperature_c,soot_density_kg_m3,extinction_per_m,visibility_m,untenable\n";
+  json roomTimeline = json::array();
+  if (field)
+    for (std::size_t r = 0; r < field->smoke().rooms().size(); ++r) {
+      roomTimeline.push_back({{"name", field->smoke().rooms()[r].name}, {"t", json::array()},
+                              {"layer_height_m", json::array()}, {"upper_temperature_c", json::array()},
+                              {"visibility_m", json::array()}});
+      RoomOutcome o;
+      o.name = field->smoke().rooms()[r].name;
+      o.minLayerHeightM = field->smoke().rooms()[r].ceiling_height_m;
+      summary.rooms.push_back(o);
+    }
+
+  const double dt = sc.timeStepS;
+  const std::size_t steps = static_cast<std::size_t>(std::ceil(sc.durationS / dt - 1e-9));
+  const std::size_t sampleEvery = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(1.0 / (sc.sampleHz * dt))));
+  const std::size_t hazardEvery = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(options.hazardStepS / dt)));
+  const std::size_t timelineEvery = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(1.0 / dt)));
+
+  auto burntFraction = [&](const Body& b, double t) {
+    return (field && b.fuelItem >= 0) ? field->fires().burntFraction(b.fuelItem, t) : 0.0;
+  };
+  auto measure = [&](Body& b) {
+    const core::Pose p = world->pose(b.id);
+    const glm::dvec3 g = world->ground().displacement;
+    const glm::dvec3 rel = p.translation() - g - b.start.translation();
+    const double d = std::hypot(rel.x, rel.y);
+    const double tilt = tiltDeg(p);
+    b.outcome.displacementM = d;
+    b.outcome.maxDisplacementM = std::max(b.outcome.maxDisplacementM, d);
+    b.outcome.tiltDeg = tilt;
+    b.outcome.maxTiltDeg = std::max(b.outcome.maxTiltDeg, tilt);
+  };
+  auto sample = [&](double t) {
+    const std::string ts = fmt6(t);
+    for (const Body& b : bodies) {
+      const core::Pose p = world->pose(b.id);
+      const glm::dvec3 x = p.translation();
+      const glm::dquat q = p.rotation();
+      targetsCsv += ts + "," + b.info.id + "," + fmt6(x.x) + "," + fmt6(x.y) + "," + fmt6(x.z) + "," + fmt6(q.x) + "," +
+                    fmt6(q.y) + "," + fmt6(q.z) + "," + fmt6(q.w) + "," + fmt6(burntFraction(b, t)) + "\n";
+    }
+    const glm::dvec3 g = world->ground().displacement;
+    groundCsv += ts + "," + fmt6(g.x) + "," + fmt6(g.y) + "," + fmt6(g.z) + "\n";
+    if (!field) return;
+    const auto& fires = field->fires().fires();
+    for (std::size_t i = 0; i < fires.size(); ++i) {
+      const double q = fires[i].hrr(t);
+      if (q <= 0.0) continue;
+      const glm::dvec3 p = fires[i].desc().position;
+      firesCsv += ts + "," + fires[i].desc().id + "," + fmt6(p.x) + "," + fmt6(p.y) + "," + fmt6(p.z) + "," + fmt6(q) + "\n";
+    }
+    const auto& states = field->smoke().states();
+    for (std::size_t r = 0; r < states.size(); ++r) {
+      const hazards::RoomState& s = states[r];
+      const bool untenable = s.untenable_temperature || s.untenable_visibility || s.untenable_radiation;
+      roomsCsv += ts + "," + field->smoke().rooms()[r].name + "," + fmt6(s.layer_height_m) + "," +
+                  fmt6(s.upper_temperature_c) + "," + std::to_string(s.soot_density_kg_m3) + "," +
+                  fmt6(s.extinction_per_m) + "," + fmt6(s.visibility_m) + "," + (untenable ? "1" : "0") + "\n";
+    }
+  };
+
+  progress.begin("simulate", steps);
+  sample(0.0);
+  std::size_t done = 0;
+  bool cancelled = false;
+  for (std::size_t i = 1; i <= steps; ++i) {
+    world->step(dt);
+    const double t = static_cast<double>(i) * dt;
+    if (field && i % hazardEvery == 0) {
+      field->step(static_cast<double>(hazardEvery) * dt);
+      for (Body& b : bodies) {
+        if (b.fuelItem < 0 || !field->fires().ignited(b.fuelItem)) continue;
+        // Burning targets lose mass; 5 % is kept so the body stays a body (char and metal parts).
+        const double remaining = std::max(0.05 * b.mass, field->fires().remainingMass(b.fuelItem, t));
+        if (std::abs(remaining - world->mass(b.id)) > 1e-3 * b.mass) (void)world->setMass(b.id, remaining);
+      }
+      const auto& states = field->smoke().states();
+      for (std::size_t r = 0; r < states.size(); ++r) {
+        RoomOutcome& o = summary.rooms[r];
+        const hazards::RoomState& s = states[r];
+        o.minLayerHeightM = std::min(o.minLayerHeightM, s.layer_height_m);
+        o.maxTemperatureC = std::max(o.maxTemperatureC, s.upper_temperature_c);
+        o.minVisibilityM = std::min(o.minVisibilityM, s.visibility_m);
+        if (o.firstUntenableS < 0 && (s.untenable_temperature || s.untenable_visibility || s.untenable_radiation))
+          o.firstUntenableS = t;
+      }
+    }
+    if (i % 4 == 0 || i == steps)
+      for (Body& b : bodies) measure(b);
+    if (i % sampleEvery == 0 || i == steps) sample(t);
+    if (field && i % timelineEvery == 0) {
+      const auto& states = field->smoke().states();
+      for (std::size_t r = 0; r < states.size(); ++r) {
+        roomTimeline[r]["t"].push_back(t);
+        roomTimeline[r]["layer_height_m"].push_back(states[r].layer_height_m);
+        roomTimeline[r]["upper_temperature_c"].push_back(states[r].upper_temperature_c);
+        roomTimeline[r]["visibility_m"].push_back(states[r].visibility_m);
+      }
+    }
+    done = i;
+    if (i % 64 == 0) {
+      progress.set(i);
+      if (progress.cancelled()) {
+        cancelled = true;
+        sample(t);
+        break;
+      }
+    }
+  }
+  progress.end();
+  for (Body& b : bodies) {
+    measure(b);
+    b.outcome.slid = b.outcome.maxDisplacementM > 0.01;
+    b.outcome.toppled = b.outcome.tiltDeg > 45.0;
+    if (field && b.fuelItem >= 0 && field->fires().ignited(b.fuelItem)) {
+      b.outcome.burnt = true;
+      b.outcome.ignitionTimeS = field->fires().ignitionTime(b.fuelItem);
+      b.outcome.massLostKg = b.mass - world->mass(b.id);
+    }
+    summary.targets.push_back(b.outcome);
+  }
+  summary.steps = done;
+  summary.simulatedS = static_cast<double>(done) * dt;
+  summary.wallS = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  summary.realTimeFactor = summary.wallS > 0 ? summary.simulatedS / summary.wallS : 0.0;
+  summary.completed = !cancelled;
+
+  // --- the run folder ---
+  json run;
+  run["version"] = 1;
+  std::error_code ec;
+  run["scenario"] = fs::absolute(sc.path, ec).string();
+  if (mapDir) run["map"] = fs::absolute(*mapDir, ec).string();
+  run["ground_plane"] = mapDir.has_value() || sc.groundPlane;
+  run["seed"] = sc.seed;
+  run["duration_s"] = sc.durationS;
+  run["simulated_s"] = summary.simulatedS;
+  run["time_step_s"] = dt;
+  run["sample_hz"] = sc.sampleHz;
+  run["completed"] = summary.completed;
+  run["wall_s"] = summary.wallS;
+  run["real_time_factor"] = summary.realTimeFactor;
+  run["targets"] = json::array();
+  for (const Body& b : bodies) {
+    json t{{"id", b.info.id}};
+    if (!b.info.model.empty()) {
+      t["model"] = fs::absolute(b.info.model, ec).string();
+      t["units"] = b.info.modelUnits;
+      t["scale"] = b.info.modelScale;
+      t["up_axis"] = std::string(1, b.info.modelUpAxis);
+      t["origin"] = b.info.baseCentreOrigin ? "base_centre" : "model";
+      t["yaw_offset_deg"] = b.info.yawOffsetDeg;
+    } else {
+      t["shape"] = b.info.shape;
+      t["size_m"] = {b.info.size.x, b.info.size.y, b.info.size.z};
+    }
+    run["targets"].push_back(t);
+  }
+  if (field) {
+    run["rooms"] = json::array();
+    for (const hazards::RoomDesc& r : field->smoke().rooms()) {
+      json poly = json::array();
+      for (const glm::dvec2& p : r.polygon) poly.push_back({p.x, p.y});
+      run["rooms"].push_back({{"name", r.name}, {"polygon", poly}, {"floor_z", r.floor_z}, {"ceiling_height_m", r.ceiling_height_m}});
+    }
+  }
+
+  json sj;
+  sj["completed"] = summary.completed;
+  sj["simulated_s"] = summary.simulatedS;
+  sj["real_time_factor"] = summary.realTimeFactor;
+  sj["targets"] = json::array();
+  for (const TargetOutcome& o : summary.targets)
+    sj["targets"].push_back({{"id", o.id}, {"displacement_m", o.displacementM}, {"max_displacement_m", o.maxDisplacementM},
+                             {"tilt_deg", o.tiltDeg}, {"max_tilt_deg", o.maxTiltDeg}, {"slid", o.slid},
+                             {"toppled", o.toppled}, {"burnt", o.burnt}, {"mass_lost_kg", o.massLostKg},
+                             {"ignition_s", o.ignitionTimeS >= 0 ? json(o.ignitionTimeS) : json(nullptr)}});
+  if (quake)
+    sj["ground"] = {{"pga_mps2", summary.pgaMps2}, {"pga_g", summary.pgaMps2 / hazards::kStandardGravity},
+                    {"duration_s", summary.groundDurationS}, {"peak_displacement_m", summary.peakGroundDisplacementM},
+                    {"start_s", quake->startTime()}, {"record", summary.groundRecord}};
+  if (field) {
+    sj["rooms"] = json::array();
+    for (std::size_t r = 0; r < summary.rooms.size(); ++r) {
+      const RoomOutcome& o = summary.rooms[r];
+      json entry = roomTimeline[r];
+      entry["min_layer_height_m"] = o.minLayerHeightM;
+      entry["max_upper_temperature_c"] = o.maxTemperatureC;
+      entry["min_visibility_m"] = o.minVisibilityM;
+      entry["first_untenable_s"] = o.firstUntenableS >= 0 ? json(o.firstUntenableS) : json(nullptr);
+      sj["rooms"].push_back(entry);
+    }
+    sj["ignitions"] = json::array();
+    for (const hazards::IgnitionEvent& e : field->fires().events())
+      sj["ignitions"].push_back({{"t", e.time_s}, {"target", e.item_id}, {"flux_kw_m2", e.flux_kw_m2}});
+  }
+  sj["warnings"] = summary.warnings;
+
+  const fs::path tmp = runDir.string() + ".tmp";
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp, ec);
+  if (ec) return core::fail("{}: {}: cannot create: {}", kFn, tmp.string(), ec.message());
+  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
+           {"run.json", run.dump(2) + "\n"}, {"summary.json", sj.dump(2) + "\n"}, {"targets.csv", targetsCsv},
+           {"ground.csv", groundCsv}, {"fires.csv", firesCsv}, {"rooms.csv", roomsCsv}})
+    if (core::Status s = writeText(tmp / name, text); !s) return s.error();
+  fs::remove_all(runDir, ec);
+  fs::rename(tmp, runDir, ec);
+  if (ec) return core::fail("{}: {}: cannot move the run into place: {}", kFn, runDir.string(), ec.message());
+  for (const std::string& w : summary.warnings) spdlog::warn("{}", w);
+  return summary;
+}
+
+}  // namespace bsvr::scenario

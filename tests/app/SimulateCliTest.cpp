@@ -1,0 +1,81 @@
+// `bsvr simulate` and `bsvr render RUNDIR --time T` as a user runs them, on the shipped study.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+
+#include "TestSupport.h"
+#include "bsvr/io/Image.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+struct CmdResult {
+  int code = -1;
+  std::string output;
+};
+
+CmdResult run(const std::string& args) {
+  const std::string cmd = "\"" BSVR_EXE "\" " + args + " 2>&1";
+  CmdResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string q(const fs::path& p) { return "\"" + p.string() + "\""; }
+}  // namespace
+
+TEST(SimulateCli, ShippedStudyGivesTheMechanicsAndFireScienceAnswers) {
+  const fs::path dir = bsvr::test::scratchDir();
+  const fs::path scenario = bsvr::test::sourceDir() / "assets/scenarios/shake-and-burn.json";
+  const CmdResult s = run("simulate " + q(scenario) + " --out " + q(dir / "run"));
+  ASSERT_EQ(s.code, 0) << s.output;
+  EXPECT_NE(s.output.find("real-time factor"), std::string::npos) << s.output;
+  std::ifstream in(dir / "run/summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  std::map<std::string, nlohmann::json> t;
+  for (const auto& x : j["targets"]) t[x["id"].get<std::string>()] = x;
+  EXPECT_TRUE(t["low_mu"]["slid"].get<bool>());
+  EXPECT_FALSE(t["high_mu"]["slid"].get<bool>());
+  EXPECT_TRUE(t["slender"]["toppled"].get<bool>());
+  EXPECT_FALSE(t["drum"]["toppled"].get<bool>());  // b/h = 0.25/0.45 = 0.56 > 0.35
+  EXPECT_TRUE(t["crate"]["burnt"].get<bool>());
+  EXPECT_NEAR(t["crate"]["ignition_s"].get<double>(), 89.5, 0.2);
+  EXPECT_NEAR(j["ground"]["pga_g"].get<double>(), 0.35, 1e-3);
+  ASSERT_EQ(j["rooms"].size(), 1u);
+  EXPECT_LT(j["rooms"][0]["min_layer_height_m"].get<double>(), 2.0);
+
+  // The run at 100 s: the fire is drawn (warm bright pixels where it stands).
+  const fs::path png = dir / "t100.png";
+  const CmdResult r = run("render " + q(dir / "run") + " --time 100 --eye 6,-5,1.2 --target 1.5,0.5,0.6 --size 320x210 --out " +
+                          q(png));
+  ASSERT_EQ(r.code, 0) << r.output;
+  auto img = bsvr::io::readImage(png);
+  ASSERT_TRUE(img) << img.message();
+  int warm = 0;
+  for (int y = 0; y < img->height; ++y)
+    for (int x = 0; x < img->width; ++x) {
+      const std::uint8_t* p = img->data.data() + (static_cast<std::size_t>(y) * img->width + x) * img->channels;
+      if (p[0] > 180 && p[0] > p[1] + 40 && p[1] > p[2]) ++warm;
+    }
+  EXPECT_GT(warm, 20) << "no flame in the picture";
+
+  // --time on something that is not a run, and a broken scenario: one clear error each.
+  const CmdResult notRun = run("render " + q(scenario) + " --time 3 --out " + q(dir / "x.png"));
+  EXPECT_EQ(notRun.code, 1);
+  EXPECT_NE(notRun.output.find("--time"), std::string::npos) << notRun.output;
+  std::ofstream(dir / "bad.json") << R"({"version":1,"ground":"plane","targets":[{"id":"b","shape":"box","size":[1,1,1],)"
+                                  << R"("mass_kg":0,"position":[0,0,0]}]})";
+  const CmdResult bad = run("simulate " + q(dir / "bad.json") + " --out " + q(dir / "badrun"));
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.output.find("targets[0].mass_kg"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "badrun"));
+}

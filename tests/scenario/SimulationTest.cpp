@@ -1,0 +1,242 @@
+// The scenario runner end to end: physics, earthquake, fire and smoke wired together, checked
+// against mechanics and fire science (not just "it ran"), and the run folder read back.
+#include <gtest/gtest.h>
+
+#include <glm/gtc/constants.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "TestSupport.h"
+#include "bsvr/core/Mesh.h"
+#include "bsvr/io/Gltf.h"
+#include "bsvr/scenario/Simulation.h"
+
+namespace bsvr {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+core::Result<scenario::RunSummary> run(const std::string& text, const fs::path& dir, const std::string& name = "run",
+                                       core::Progress* progress = nullptr) {
+  auto s = scenario::parseScenario(text, dir / "scenario.json", dir);
+  if (!s) return s.error();
+  core::Progress quiet;
+  return scenario::simulate(*s, dir / name, {}, progress ? *progress : quiet);
+}
+
+std::string readText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string quake(double amplitudeG, double frequencyHz, double durationS) {
+  return R"({"type":"earthquake","synthetic":{"kind":"sine","amplitude_g":)" + std::to_string(amplitudeG) +
+         R"(,"frequency_hz":)" + std::to_string(frequencyHz) + R"(,"duration_s":)" + std::to_string(durationS) + "}}";
+}
+
+const scenario::TargetOutcome& outcome(const scenario::RunSummary& s, const std::string& id) {
+  for (const auto& t : s.targets)
+    if (t.id == id) return t;
+  ADD_FAILURE() << "no target " << id;
+  return s.targets.front();
+}
+
+// A block of friction coefficient mu on a shaking floor does not slide while the peak ground
+// acceleration stays below mu*g (the floor can push it no harder than friction allows), and slides
+// above it. 0.75x and 1.5x leave margin for the ramps of the sine.
+TEST(Simulation, BlockSlidesOnlyAboveMuG) {
+  const fs::path dir = test::scratchDir();
+  const std::string block = R"({"id":"b","shape":"box","size":[0.4,0.4,0.4],"mass_kg":20,"friction":0.3,"position":[0,0,0]})";
+  auto below = run(R"({"version":1,"ground":"plane","duration_s":5,"targets":[)" + block + R"(],"hazards":[)" +
+                       quake(0.225, 2.0, 4.0) + "]}",
+                   dir, "below");
+  ASSERT_TRUE(below.ok()) << below.message();
+  EXPECT_FALSE(outcome(*below, "b").slid);
+  EXPECT_LT(outcome(*below, "b").maxDisplacementM, 0.001);
+  auto above = run(R"({"version":1,"ground":"plane","duration_s":5,"targets":[)" + block + R"(],"hazards":[)" +
+                       quake(0.45, 2.0, 4.0) + "]}",
+                   dir, "above");
+  ASSERT_TRUE(above.ok()) << above.message();
+  EXPECT_TRUE(outcome(*above, "b").slid);
+  EXPECT_NEAR(above->pgaMps2, 0.45 * hazards::kStandardGravity, 0.01);
+  EXPECT_FALSE(outcome(*above, "b").toppled);
+}
+
+// A slender rigid block (half-width b, half-height h) with enough friction not to slide rocks over
+// when slow shaking exceeds g*b/h (the quasi-static overturning threshold) and stays put below it.
+TEST(Simulation, SlenderBlockTopplesOnlyAboveGbOverH) {
+  const fs::path dir = test::scratchDir();
+  // b/h = 0.1 / 0.5 = 0.2.
+  const std::string block = R"({"id":"s","shape":"box","size":[0.2,0.2,1.0],"mass_kg":20,"friction":1.0,"position":[0,0,0]})";
+  auto below = run(R"({"version":1,"ground":"plane","duration_s":7,"targets":[)" + block + R"(],"hazards":[)" +
+                       quake(0.15, 0.5, 6.0) + "]}",
+                   dir, "below");
+  ASSERT_TRUE(below.ok()) << below.message();
+  EXPECT_FALSE(outcome(*below, "s").toppled);
+  EXPECT_LT(outcome(*below, "s").maxTiltDeg, 1.0);
+  auto above = run(R"({"version":1,"ground":"plane","duration_s":7,"targets":[)" + block + R"(],"hazards":[)" +
+                       quake(0.35, 0.5, 6.0) + "]}",
+                   dir, "above");
+  ASSERT_TRUE(above.ok()) << above.message();
+  EXPECT_TRUE(outcome(*above, "s").toppled);
+}
+
+TEST(Simulation, RunsAreDeterministicAndReadBack) {
+  const fs::path dir = test::scratchDir();
+  const std::string text = R"({"version":1,"ground":"plane","duration_s":3,"seed":4,"sample_hz":10,"targets":[
+      {"id":"a","shape":"box","size":[0.3,0.3,0.6],"mass_kg":8,"friction":0.25,"position":[0,0,0]},
+      {"id":"b","shape":"cylinder","radius":0.15,"height":0.8,"mass_kg":5,"friction":0.4,"position":[0.32,0,0]},
+      {"id":"c","shape":"sphere","radius":0.1,"mass_kg":1,"position":[0,0.5,0.5]}],
+      "hazards":[)" + quake(0.5, 2.5, 2.5) + "]}";
+  ASSERT_TRUE(run(text, dir, "one").ok());
+  ASSERT_TRUE(run(text, dir, "two").ok());
+  EXPECT_EQ(readText(dir / "one/targets.csv"), readText(dir / "two/targets.csv"));
+  EXPECT_EQ(readText(dir / "one/ground.csv"), readText(dir / "two/ground.csv"));
+
+  auto data = scenario::readRun(dir / "one");
+  ASSERT_TRUE(data.ok()) << data.message();
+  EXPECT_TRUE(data->completed);
+  ASSERT_EQ(data->targets.size(), 3u);
+  EXPECT_EQ(data->targets[2].shape, "sphere");
+  EXPECT_EQ(data->times.size(), 31u);  // 0, 0.1, ..., 3.0
+  // The sphere dropped from 0.5 m: at 0.3 s free fall has taken it down by g t^2 / 2 = 0.44 m (it
+  // lands at about 0.32 s).
+  const scenario::RunState early = data->at(0.3);
+  EXPECT_NEAR(early.time, 0.3, 1e-9);
+  EXPECT_NEAR(early.poses.at("c").translation().z, 0.5 - 0.5 * 9.81 * 0.09, 0.02);
+  // Times beyond the run are clamped to its end.
+  EXPECT_NEAR(data->at(100.0).time, 3.0, 1e-9);
+  const json summary = json::parse(readText(dir / "one/summary.json"));
+  EXPECT_EQ(summary["targets"].size(), 3u);
+  EXPECT_TRUE(summary.contains("ground"));
+}
+
+// A combustible target at distance R from a t-squared fire ignites when the point-source flux
+// chi_r * alpha * t^2 / (4 pi R^2) reaches its critical flux (12.5 kW/m^2 for wood), held for 1 s;
+// the smoke layer then descends in the room and the target loses mass as it burns.
+TEST(Simulation, FireIgnitesACombustibleTargetAtTheAnalyticTime) {
+  const fs::path dir = test::scratchDir();
+  auto s = run(R"({"version":1,"ground":"plane","duration_s":240,"sample_hz":2,
+      "targets":[{"id":"crate","shape":"box","size":[0.5,0.5,0.5],"mass_kg":15,"position":[0,1,0],"combustible":true,
+                  "material":"wood"}],
+      "hazards":[{"type":"fire","position":[0,0,0.25],"growth":"fast","q_max_kw":1500}],
+      "rooms":[{"name":"hall","min":[-4,-4],"max":[4,4],"ceiling_height_m":3,"openings":[{"to":"outside","soffit_m":2}]}]})",
+               dir);
+  ASSERT_TRUE(s.ok()) << s.message();
+  const auto& crate = outcome(*s, "crate");
+  ASSERT_TRUE(crate.burnt);
+  const double r = 1.0;  // fire at z = 0.25 m, the crate's centre 1 m away horizontally at the same height
+  const double alpha = 0.0469, chi = 0.3, qc = 12.5;
+  const double analytic = std::sqrt(4.0 * glm::pi<double>() * r * r * qc / (chi * alpha)) + 1.0;
+  EXPECT_GE(crate.ignitionTimeS, analytic - 1e-6);
+  EXPECT_LE(crate.ignitionTimeS, analytic + 0.05 + 1e-6);  // the hazard step
+  EXPECT_GT(crate.massLostKg, 0.0);
+  ASSERT_EQ(s->rooms.size(), 1u);
+  EXPECT_LT(s->rooms[0].minLayerHeightM, 2.0);
+  EXPECT_GT(s->rooms[0].maxTemperatureC, 60.0);
+  EXPECT_GT(s->rooms[0].firstUntenableS, 0.0);
+  auto data = scenario::readRun(dir / "run");
+  ASSERT_TRUE(data.ok()) << data.message();
+  const scenario::RunState late = data->at(230.0);
+  ASSERT_FALSE(late.fires.empty());
+  EXPECT_GT(late.burnt.at("crate"), 0.0);
+  ASSERT_EQ(late.rooms.size(), 1u);
+  EXPECT_LT(late.rooms[0].layerHeightM, 3.0);
+}
+
+// A map bundle with polygons (a floor and a wall) and a scene placing a model on it.
+struct MapScene {
+  fs::path dir, scene;
+};
+
+MapScene makeMapScene() {
+  MapScene m;
+  m.dir = test::scratchDir();
+  fs::create_directories(m.dir / "map");
+  core::Mesh floorAndWall;
+  floorAndWall.positions = {{-2, -2, 0}, {2, -2, 0}, {2, 2, 0}, {-2, 2, 0}, {1, -2, 0}, {1, 2, 0}, {1, 2, 2}, {1, -2, 2}};
+  floorAndWall.indices = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
+  floorAndWall.computeNormals();
+  core::Model polygons;
+  polygons.addMeshNode(floorAndWall, "floor_and_wall");
+  EXPECT_TRUE(io::writeGltf(polygons, m.dir / "map/polygons.glb").ok());
+  core::Mesh box;
+  for (int i = 0; i < 8; ++i) box.positions.push_back({(i & 1) ? 0.2f : -0.2f, (i & 2) ? 0.2f : -0.2f, (i & 4) ? 0.5f : 0.0f});
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads)
+    for (int k : {q[0], q[1], q[2], q[0], q[2], q[3]}) box.indices.push_back(static_cast<std::uint32_t>(k));
+  box.computeNormals();
+  core::Model crate;
+  crate.addMeshNode(box, "crate");
+  EXPECT_TRUE(io::writeGltf(crate, m.dir / "crate.glb").ok());
+  m.scene = m.dir / "scene.json";
+  std::ofstream(m.scene) << R"({"version":1,"map":"map","targets":[{"id":"crate_1","marker":1,"name":"crate",)"
+                         << R"("model":"crate.glb","position":[0,0,0],"yaw_deg":0,"mass_kg":12,"friction":0.5}]})";
+  return m;
+}
+
+TEST(Simulation, SceneTargetsStandOnTheMapAndOverridesApply) {
+  MapScene m = makeMapScene();
+  auto s = run(R"({"version":1,"scene":"scene.json","duration_s":2,
+      "targets":[{"id":"crate_1","position":[0.5,0,0.2],"mass_kg":30}]})",
+               m.dir);
+  ASSERT_TRUE(s.ok()) << s.message();
+  auto data = scenario::readRun(m.dir / "run");
+  ASSERT_TRUE(data.ok()) << data.message();
+  ASSERT_TRUE(data->mapDir.has_value());
+  const core::Pose end = data->at(2.0).poses.at("crate_1");
+  // Dropped from 0.2 m onto the polygon floor: it rests on it (within Bullet's collision margin).
+  EXPECT_NEAR(end.translation().z, 0.0, 0.01);
+  EXPECT_NEAR(end.translation().x, 0.5, 0.01);
+  EXPECT_TRUE(s->warnings.empty());
+  // An override naming no target is an error; so is a fire outside the map.
+  auto none = run(R"({"version":1,"scene":"scene.json","targets":[{"id":"sofa_9","mass_kg":3}]})", m.dir, "bad1");
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.message().find("sofa_9"), std::string::npos);
+  auto outside = run(R"({"version":1,"scene":"scene.json","hazards":[{"type":"fire","id":"far","position":[50,0,0],"q_max_kw":100}]})",
+                     m.dir, "bad2");
+  ASSERT_FALSE(outside.ok());
+  EXPECT_NE(outside.message().find("far"), std::string::npos) << outside.message();
+  EXPECT_FALSE(fs::exists(m.dir / "bad2"));
+}
+
+TEST(Simulation, ACancelledRunIsWrittenAndMarkedIncomplete) {
+  const fs::path dir = test::scratchDir();
+  core::Progress progress;
+  progress.cancel();
+  auto s = run(R"({"version":1,"ground":"plane","duration_s":30,"targets":[
+      {"id":"b","shape":"box","size":[0.4,0.4,0.4],"mass_kg":20,"position":[0,0,0]}]})",
+               dir, "run", &progress);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_FALSE(s->completed);
+  EXPECT_LT(s->simulatedS, 1.0);
+  const json j = json::parse(readText(dir / "run/summary.json"));
+  EXPECT_FALSE(j["completed"].get<bool>());
+  auto data = scenario::readRun(dir / "run");
+  ASSERT_TRUE(data.ok()) << data.message();
+  EXPECT_FALSE(data->completed);
+}
+
+TEST(Simulation, ElCentroScaledToHalfAG) {
+  BSVR_REQUIRE_EXTERNAL("ground-motion/elcentro-1940-ns.txt");
+  const fs::path dir = test::scratchDir();
+  const fs::path record = test::externalDataDir() / "ground-motion/elcentro-1940-ns.txt";
+  auto s = run(R"({"version":1,"ground":"plane","duration_s":6,"targets":[
+      {"id":"b","shape":"box","size":[0.4,0.4,0.4],"mass_kg":20,"friction":0.3,"position":[0,0,0]}],
+      "hazards":[{"type":"earthquake","record":")" + record.string() +
+                   R"(","format":"series","dt":0.02,"units":"mps2","scale_to_pga_g":0.5}]})",
+               dir);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_NEAR(s->pgaMps2, 0.5 * hazards::kStandardGravity, 1e-6);
+  EXPECT_NEAR(s->groundDurationS, 53.76, 0.02);
+  // 0.5 g against mu = 0.3: the El Centro pulse in the first seconds makes it slide.
+  EXPECT_TRUE(outcome(*s, "b").slid);
+}
+
+}  // namespace
+}  // namespace bsvr
