@@ -48,6 +48,6 @@ endif()
 # bench_physics (issue 6): 1,000 targets on a ground plane under El Centro 1940 NS scaled to 0.5 g,
 # 240 Hz steps: the real-time factor (counter "rtf"). No peer.
 add_executable(bench_physics PhysicsBench.cpp)
-target_link_libraries(bench_physics PRIVATE bsvr_physics bsvr_hazards bsvr_io bsvr_core benchmark::benchmark)
+target_link_libraries(bench_physics PRIVATE bsvr_physics bsvr_hazards bsvr_building bsvr_io bsvr_core benchmark::benchmark)
 target_compile_definitions(bench_physics PRIVATE BSVR_EXTERNAL_DATA_DIR="${BSVR_EXTERNAL_DATA}"
                            BSVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -318,3 +318,30 @@ TEST(World, ConcaveFurnitureFromTheSampleOffice) {
 
 }  // namespace
 }  // namespace bsvr::physics
+
+namespace bsvr::physics {
+namespace {
+// A box dropped flat onto the floor lands on its whole face at once (Bullet's multipoint contact
+// generation): it neither skids nor turns. Without it, the first corner to touch takes the whole
+// impulse and the box ends centimetres away, turned by degrees.
+TEST(World, ABoxDroppedFlatLandsWhereItFell) {
+  auto w = std::move(createWorld({})).value();
+  w->addGroundPlane(0.0, 1.0, 1.0);
+  BodyDesc d;
+  d.name = "box";
+  d.shape = Shape::box({0.2, 0.2, 0.25}, core::Pose::fromXYYaw(0, 0, 0, 0.25));
+  d.mass = 30.0;
+  d.friction = 0.5;
+  d.restitution = 0.1;
+  d.pose = core::Pose::fromXYYaw(0.5, 0.0, 0.0, 0.2);
+  auto id = w->addBody(d);
+  ASSERT_TRUE(id.ok()) << id.message();
+  w->step(2.0);
+  const core::Pose p = w->pose(*id);
+  EXPECT_NEAR(p.translation().x, 0.5, 0.01);
+  EXPECT_NEAR(p.translation().y, 0.0, 0.01);
+  EXPECT_NEAR(p.translation().z, 0.0, 0.005);
+  EXPECT_LT(glm::degrees(core::Pose::rotationAngle(p, core::Pose::fromXYYaw(0.5, 0, 0, 0))), 1.5);
+}
+}  // namespace
+}  // namespace bsvr::physics

@@ -99,8 +99,7 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
   if (!worldResult) return worldResult.error();
   std::unique_ptr<physics::World> world = std::move(*worldResult);
 
-  // The ground: the map's polygons (walls, floor) plus an infinite floor under them, so that holes in
-  // the scanned floor do not swallow targets. Friction and restitution multiply in a contact, so the
+  // The ground: the map's polygons (walls, raised floors) plus the infinite floor at z = 0. Friction and restitution multiply in a contact, so the
   // ground's 1.0 lets each target's own values act.
   glm::dvec3 lo(-10.0, -10.0, 0.0), hi(10.0, 10.0, 2.6);
   bool haveBounds = false;
@@ -111,11 +110,25 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
     if (fs::exists(polygons)) {
       auto model = io::readGltf(polygons);
       if (!model) return model.error();
-      const core::Mesh mesh = model->flatten();
-      auto id = world->addStaticMesh(mesh, 1.0, 1.0);
-      if (!id) return core::fail("{}: {}: {}", kFn, polygons.string(), id.message());
+      // The floor at z = 0 (where a robot-mode map puts it) is left to the infinite floor below: a
+      // plane contact is exact and several times cheaper than contacts with floor triangles, and
+      // it has no holes. Every other plane (walls, other floors) is a triangle mesh.
+      const core::Mesh all = model->flatten();
+      core::Mesh mesh;
+      mesh.positions = all.positions;
+      for (std::size_t t = 0; t + 2 < all.indices.size(); t += 3) {
+        const glm::vec3 p0 = all.positions[all.indices[t]], p1 = all.positions[all.indices[t + 1]],
+                        p2 = all.positions[all.indices[t + 2]];
+        const bool onFloor = std::abs(p0.z) < 0.03f && std::abs(p1.z) < 0.03f && std::abs(p2.z) < 0.03f;
+        if (!onFloor)
+          for (int k = 0; k < 3; ++k) mesh.indices.push_back(all.indices[t + static_cast<std::size_t>(k)]);
+      }
       glm::vec3 a, b;
-      if (mesh.bounds(a, b)) lo = a, hi = b, haveBounds = true;
+      if (all.bounds(a, b)) lo = a, hi = b, haveBounds = true;
+      if (mesh.triangleCount() > 0) {
+        auto id = world->addStaticMesh(mesh, 1.0, 1.0);
+        if (!id) return core::fail("{}: {}: {}", kFn, polygons.string(), id.message());
+      }
     } else {
       summary.warnings.push_back("map " + mapDir->string() +
                                  " has no polygons.glb (run `bsvr polygonize`): targets stand on an infinite floor, "
@@ -127,9 +140,7 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
       }
     }
   }
-  // Under a map the infinite floor sits 1 cm below the polygon floor: it only catches what falls
-  // through a hole, and two coplanar grounds do not fight over the contacts.
-  if (mapDir || sc.groundPlane) world->addGroundPlane(mapDir ? -0.01 : 0.0, 1.0, 1.0);
+  if (mapDir || sc.groundPlane) world->addGroundPlane(0.0, 1.0, 1.0);
 
   // --- targets ---
   std::vector<Body> bodies;

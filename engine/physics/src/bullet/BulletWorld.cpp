@@ -76,6 +76,12 @@ class BulletWorld final : public World {
  public:
   explicit BulletWorld(const WorldOptions& o) : m_options(o) {
     m_config = std::make_unique<btDefaultCollisionConfiguration>();
+    // Bullet's convex-plane and convex-convex algorithms add one contact point per step unless told
+    // to perturb the shape for more: a box dropped flat then lands on one corner first and skids
+    // and turns. Three perturbation iterations give the full face contact at once (before the
+    // dispatcher caches the algorithms).
+    m_config->setPlaneConvexMultipointIterations(3, 3);
+    m_config->setConvexConvexMultipointIterations(3, 3);
     m_dispatcher = std::make_unique<btCollisionDispatcher>(m_config.get());
     m_broadphase = std::make_unique<btDbvtBroadphase>();
     m_solver = std::make_unique<btSequentialImpulseConstraintSolver>();

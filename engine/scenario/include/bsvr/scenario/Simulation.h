@@ -1,5 +1,6 @@
 // engine/scenario: runs a scenario headless — the physics world (engine/physics) on the map's polygons
-// (or an infinite floor), every target as a dynamic body, the earthquake moving the ground
+// (walls and raised floors as a triangle mesh; the floor at z = 0, where robot-mode maps put it, as
+// an infinite plane, exact and without holes) or an infinite floor alone, every target as a dynamic body, the earthquake moving the ground
 // kinematically, fires spreading to combustible targets that lose mass as they burn, smoke filling the
 // rooms (engine/hazards) — at the fixed physics step, and writes the run:
 //
