@@ -240,3 +240,32 @@ TEST(Simulation, ElCentroScaledToHalfAG) {
 
 }  // namespace
 }  // namespace bsvr
+
+namespace bsvr {
+namespace {
+// A slender shelf (b/h = 0.15) under 0.4 g: free standing it topples (0.4 g > g b/h); bolted to the
+// floor with an anchor far stronger than the overturning demand (about m a h / b = 50 kg x 3.9 m/s^2
+// x 5 = 1 kN) it stays; with an anchor far weaker than that the weld breaks and the shelf topples.
+TEST(Simulation, AnchoredShelfHoldsOrBreaksWithItsAnchor) {
+  const fs::path dir = test::scratchDir();
+  auto shelf = [](const std::string& id, double x, const std::string& anchor) {
+    return R"({"id":")" + id + R"(","shape":"box","size":[0.3,0.3,2.0],"mass_kg":50,"friction":0.8,"position":[)" +
+           std::to_string(x) + R"(,0,0])" + anchor + "}";
+  };
+  auto s = run(R"({"version":1,"ground":"plane","duration_s":6,"targets":[)" + shelf("free", 0, "") + "," +
+                   shelf("bolted", 2, R"(,"anchor_breaking_force_n":20000)") + "," +
+                   shelf("weak", 4, R"(,"anchor_breaking_force_n":50)") + R"(],"hazards":[)" + quake(0.4, 1.0, 5.0) + "]}",
+               dir);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_TRUE(outcome(*s, "free").toppled);
+  EXPECT_FALSE(outcome(*s, "bolted").toppled);
+  EXPECT_LT(outcome(*s, "bolted").anchorBrokenS, 0.0);
+  EXPECT_LT(outcome(*s, "bolted").maxTiltDeg, 1.0);
+  EXPECT_GT(outcome(*s, "weak").anchorBrokenS, 0.0);
+  EXPECT_TRUE(outcome(*s, "weak").toppled);
+  const json j = json::parse(readText(dir / "run/summary.json"));
+  EXPECT_TRUE(j["targets"][1]["anchor_broken_s"].is_null());
+  EXPECT_TRUE(j["targets"][2]["anchor_broken_s"].is_number());
+}
+}  // namespace
+}  // namespace bsvr

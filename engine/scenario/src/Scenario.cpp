@@ -111,6 +111,8 @@ bool parsePrimitive(Fields& f, PrimitiveTarget& t) {
   f.number("yaw_deg", t.yawDeg);
   f.boolean("combustible", t.combustible);
   f.string("material", t.material);
+  if (!f.optNumber("anchor_breaking_force_n", t.anchorBreakingForceN)) return false;
+  if (t.anchorBreakingForceN && *t.anchorBreakingForceN <= 0.0) return f.fail("anchor_breaking_force_n", "must be > 0");
   return f.done();
 }
 
@@ -130,7 +132,9 @@ bool parseOverride(Fields& f, TargetOverride& o) {
     f.boolean("combustible", c);
     o.combustible = c;
   }
+  if (!f.optNumber("anchor_breaking_force_n", o.anchorBreakingForceN)) return false;
   if (!f.error.empty()) return false;
+  if (o.anchorBreakingForceN && *o.anchorBreakingForceN <= 0.0) return f.fail("anchor_breaking_force_n", "must be > 0");
   if (o.massKg && *o.massKg <= 0.0) return f.fail("mass_kg", "must be > 0");
   if (o.friction && *o.friction < 0.0) return f.fail("friction", "must be >= 0");
   if (o.restitution && (*o.restitution < 0.0 || *o.restitution > 1.0)) return f.fail("restitution", "must be within 0..1");

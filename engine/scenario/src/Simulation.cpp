@@ -31,6 +31,8 @@ constexpr const char* kFn = "scenario::simulate()";
 struct Body {
   RunTargetInfo info;
   physics::BodyId id;
+  std::optional<double> anchorForceN;
+  std::optional<physics::JointId> anchor;
   double mass = 0.0;
   double height = 0.0;  // of the model / primitive, for the fuel item's centre
   bool combustible = false;
@@ -140,7 +142,8 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
       }
     }
   }
-  if (mapDir || sc.groundPlane) world->addGroundPlane(0.0, 1.0, 1.0);
+  std::optional<physics::BodyId> groundId;
+  if (mapDir || sc.groundPlane) groundId = world->addGroundPlane(0.0, 1.0, 1.0);
 
   // --- targets ---
   std::vector<Body> bodies;
@@ -167,6 +170,7 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
         if (o.friction) friction = *o.friction;
         if (o.restitution) restitution = *o.restitution;
         if (o.combustible) b.combustible = *o.combustible;
+        if (o.anchorBreakingForceN) b.anchorForceN = *o.anchorBreakingForceN;
         glm::dvec3 p = pose.translation();
         double yaw = scene::markerYaw(pose);
         if (o.position) p = *o.position;
@@ -247,9 +251,19 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
     b.start = d.pose;
     b.combustible = p.combustible;
     b.material = p.material;
+    b.anchorForceN = p.anchorBreakingForceN;
     bodies.push_back(std::move(b));
   }
-  for (Body& b : bodies) b.outcome.id = b.info.id;
+  for (Body& b : bodies) {
+    b.outcome.id = b.info.id;
+    if (!b.anchorForceN) continue;
+    if (!groundId) return core::fail("{}: target {}: anchored, but there is no floor to bolt it to", kFn, b.info.id);
+    // The weld's threshold is an impulse per fixed step: force x step.
+    auto joint = world->addFixedJoint(b.id, *groundId, b.start.translation(), *b.anchorForceN * sc.timeStepS);
+    if (!joint) return core::fail("{}: target {}: {}", kFn, b.info.id, joint.message());
+    b.anchor = *joint;
+    b.outcome.anchored = true;
+  }
 
   // --- earthquake ---
   std::optional<hazards::GroundMotion> quake;
@@ -401,7 +415,10 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
       }
     }
     if (i % 4 == 0 || i == steps)
-      for (Body& b : bodies) measure(b);
+      for (Body& b : bodies) {
+        measure(b);
+        if (b.anchor && b.outcome.anchorBrokenS < 0 && world->broken(*b.anchor)) b.outcome.anchorBrokenS = t;
+      }
     if (i % sampleEvery == 0 || i == steps) sample(t);
     if (field && i % timelineEvery == 0) {
       const auto& states = field->smoke().states();
@@ -490,6 +507,10 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
                              {"tilt_deg", o.tiltDeg}, {"max_tilt_deg", o.maxTiltDeg}, {"slid", o.slid},
                              {"toppled", o.toppled}, {"burnt", o.burnt}, {"mass_lost_kg", o.massLostKg},
                              {"ignition_s", o.ignitionTimeS >= 0 ? json(o.ignitionTimeS) : json(nullptr)}});
+  for (std::size_t k = 0; k < summary.targets.size(); ++k)
+    if (summary.targets[k].anchored)
+      sj["targets"][k]["anchor_broken_s"] =
+          summary.targets[k].anchorBrokenS >= 0 ? json(summary.targets[k].anchorBrokenS) : json(nullptr);
   if (quake)
     sj["ground"] = {{"pga_mps2", summary.pgaMps2}, {"pga_g", summary.pgaMps2 / hazards::kStandardGravity},
                     {"duration_s", summary.groundDurationS}, {"peak_displacement_m", summary.peakGroundDisplacementM},

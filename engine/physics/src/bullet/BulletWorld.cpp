@@ -329,7 +329,9 @@ class BulletWorld final : public World {
     const btTransform inB = bb.rigid->getWorldTransform().inverse() * pivot;
     auto c = std::make_unique<btFixedConstraint>(*ba.rigid, *bb.rigid, inA, inB);
     if (std::isfinite(breakingImpulse)) c->setBreakingImpulseThreshold(breakingImpulse);
-    m_world->addConstraint(c.get(), true);
+    // The welded bodies keep colliding: a shelf bolted to the floor still stands on it, and when the
+    // bolt breaks it must not fall through.
+    m_world->addConstraint(c.get(), /*disableCollisionsBetweenLinkedBodies=*/false);
     const JointId id{m_nextJoint++};
     m_joints.emplace(id.value, Joint{std::move(c)});
     return id;

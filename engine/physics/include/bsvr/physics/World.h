@@ -163,7 +163,8 @@ class World {
   // Welds a and b (b may be a ground body) at pivotWorld in their current relative pose. The joint
   // breaks (for good) in the first step in which one of its constraint rows needs an impulse above
   // breakingImpulse (N*s per fixed step, i.e. a force of breakingImpulse / fixedStep); infinity =
-  // unbreakable. Fails on a non-positive threshold or a == b.
+  // unbreakable. The two bodies keep colliding with each other (a bolted shelf stands on the floor and
+  // does not fall through it when the bolt breaks). Fails on a non-positive threshold or a == b.
   virtual core::Result<JointId> addFixedJoint(BodyId a, BodyId b, const glm::dvec3& pivotWorld,
                                               double breakingImpulse) = 0;
   virtual bool broken(JointId id) const = 0;

@@ -12,7 +12,8 @@
 //    "duration_s": 20, "seed": 1, "time_step_s": 0.0041666, "sample_hz": 20,
 //    "targets": [                     extra primitives, or overrides of a scene target with the same id
 //      {"id": "b1", "shape": "box", "size": [w, d, h], "mass_kg": 10, "friction": 0.5, "restitution": 0.1,
-//       "position": [x, y, z], "yaw_deg": 0, "combustible": false, "material": "wood"},
+//       "position": [x, y, z], "yaw_deg": 0, "combustible": false, "material": "wood",
+//       "anchor_breaking_force_n": 2000},    bolted to the floor: the weld breaks above this force
 //      {"id": "c1", "shape": "cylinder", "radius": 0.2, "height": 1.0, ...}, {"id": "s1", "shape": "sphere", "radius": 0.1, ...},
 //      {"id": "chair_3", "mass_kg": 9, "friction": 0.3}],          override (only physical fields and pose)
 //    "rooms": [{"name": "office", "min": [x, y], "max": [x, y]  or "polygon": [[x, y], ...],
@@ -57,6 +58,9 @@ struct PrimitiveTarget {
   double yawDeg = 0.0;
   bool combustible = false;
   std::string material;
+  // Bolted to the floor (a shelf, a cabinet): a weld that breaks when it must carry more than this
+  // force; unset = free standing.
+  std::optional<double> anchorBreakingForceN;
 };
 
 // Fields to change on a scene target with the same id (unset = keep).
@@ -65,6 +69,7 @@ struct TargetOverride {
   std::optional<double> massKg, friction, restitution, yawDeg;
   std::optional<glm::dvec3> position;
   std::optional<bool> combustible;
+  std::optional<double> anchorBreakingForceN;
 };
 
 struct EarthquakeSpec {

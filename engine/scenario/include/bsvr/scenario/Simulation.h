@@ -7,7 +7,8 @@
 //   RUNDIR/run.json      version, the scenario (absolute path), seed, duration, step, completed flag,
 //                        wall time, real-time factor, the targets (id, model or primitive, initial pose)
 //   RUNDIR/summary.json  per target {"id", "displacement_m", "max_displacement_m", "tilt_deg",
-//                        "max_tilt_deg", "slid", "toppled", "burnt", "mass_lost_kg"}; "ground" {"pga_mps2",
+//                        "max_tilt_deg", "slid", "toppled", "burnt", "mass_lost_kg", "ignition_s",
+//                        "anchor_broken_s" (anchored targets)}; "ground" {"pga_mps2",
 //                        "pga_g", "duration_s", "peak_displacement_m", "record"}; per room the smoke layer
 //                        height, upper temperature and visibility over time (sampled at 1 Hz) and the first
 //                        untenable time; fires (ignitions); "real_time_factor"; "completed"
@@ -44,6 +45,8 @@ struct TargetOutcome {
   bool slid = false, toppled = false, burnt = false;
   double massLostKg = 0.0;
   double ignitionTimeS = -1.0;  // -1: never
+  bool anchored = false;        // bolted to the floor
+  double anchorBrokenS = -1.0;  // -1: held (or not anchored)
 };
 
 struct RoomOutcome {
