@@ -195,8 +195,20 @@ core::Status loadRunFolder(const fs::path& dir, std::optional<double> time, Scen
   const scenario::RunState state = run->at(time.value_or(run->durationS));
   content.time = state.time;
   const glm::mat4 ground = glm::translate(glm::mat4(1.0f), glm::vec3(state.groundDisplacement));
+  bool drawnMap = false;
   if (run->mapDir) {
-    if (core::Status st = loadMapFolder(*run->mapDir, content); !st) return st.error();
+    bool anything = false;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(*run->mapDir, ec)) {
+      const std::string ext = lower(e.path().extension().string());
+      anything |= e.is_regular_file() && (ext == ".ply" || isModelExtension(ext));
+    }
+    if (!anything) spdlog::warn("{}: the map folder has nothing to draw; drawing a floor", run->mapDir->string());
+  }
+  if (run->mapDir && fs::is_directory(*run->mapDir)) {
+    if (core::Status st = loadMapFolder(*run->mapDir, content); st) drawnMap = true;
+  }
+  if (drawnMap) {
     for (auto& [name, model] : content.models)
       for (int root : model.roots) model.nodes[root].local = ground * model.nodes[root].local;
     content.cloudTransform = ground;
@@ -214,9 +226,20 @@ core::Status loadRunFolder(const fs::path& dir, std::optional<double> time, Scen
       spec.upAxis = t.modelUpAxis;
       spec.baseCentreOrigin = t.baseCentreOrigin;
       spec.yawOffsetDeg = t.yawOffsetDeg;
-      auto prepared = scene::prepareTarget(spec);
-      if (!prepared) return core::fail("bsvr: {}: target {}: {}", dir.string(), t.id, prepared.message());
-      model = std::move(prepared->model);
+      if (t.piece >= 0) {
+        // A piece of a target that breaks apart: its own triangles of the model.
+        spec.name = t.id.substr(0, t.id.rfind('/'));
+        auto pieces = scenario::splitTarget(spec);
+        if (!pieces) return core::fail("bsvr: {}: target {}: {}", dir.string(), t.id, pieces.message());
+        if (t.piece >= static_cast<int>(pieces->visuals.size()))
+          return core::fail("bsvr: {}: target {}: the model splits into {} parts only", dir.string(), t.id,
+                            pieces->visuals.size());
+        model = std::move(pieces->visuals[static_cast<std::size_t>(t.piece)]);
+      } else {
+        auto prepared = scene::prepareTarget(spec);
+        if (!prepared) return core::fail("bsvr: {}: target {}: {}", dir.string(), t.id, prepared.message());
+        model = std::move(prepared->model);
+      }
     } else {
       model = primitiveModel(t);
     }
@@ -228,7 +251,7 @@ core::Status loadRunFolder(const fs::path& dir, std::optional<double> time, Scen
     for (int root : model.roots) model.nodes[root].local = glm::mat4(pose->second.toMatrix()) * model.nodes[root].local;
     content.models.emplace_back(t.id, std::move(model));
   }
-  if (!run->mapDir && run->groundPlane && !content.models.empty()) {
+  if (!drawnMap && run->groundPlane && !content.models.empty()) {
     // An infinite floor is drawn as a grey square around the targets (2 m beyond them).
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
     for (const auto& [name, model] : content.models) {

@@ -13,6 +13,7 @@
 #include "bsvr/core/Mesh.h"
 #include "bsvr/io/Gltf.h"
 #include "bsvr/scenario/Simulation.h"
+#include "bsvr/scene/Targets.h"
 
 namespace bsvr {
 namespace {
@@ -266,6 +267,65 @@ TEST(Simulation, AnchoredShelfHoldsOrBreaksWithItsAnchor) {
   const json j = json::parse(readText(dir / "run/summary.json"));
   EXPECT_TRUE(j["targets"][1]["anchor_broken_s"].is_null());
   EXPECT_TRUE(j["targets"][2]["anchor_broken_s"].is_number());
+}
+}  // namespace
+}  // namespace bsvr
+
+namespace bsvr {
+namespace {
+// A table that breaks apart: its convex parts (HACD: legs with pieces of the top) are welded. With
+// welds far stronger than any load the parts keep their relative placement through the shaking (a
+// rigid body); with welds weaker than the inertial loads of its parts (a few N against parts of
+// several kg at 0.5 g) the welds break and the parts move against each other.
+TEST(Simulation, ASplitTableHoldsOrCollapsesWithItsWelds) {
+  const fs::path dir = test::scratchDir();
+  fs::create_directories(dir / "map");
+  const fs::path table = test::sourceDir() / "assets/models/table.glb";
+  std::ofstream(dir / "scene.json") << R"({"version":1,"map":"map","targets":[{"id":"table_1","marker":1,"name":"table",)"
+                                    << R"("model":")" << table.string()
+                                    << R"(","position":[0,0,0],"yaw_deg":0,"mass_kg":28,"friction":0.5}]})";
+  // Largest change of the distance between two parts' origins-in-the-table-frame (their centres).
+  auto spread = [&](const std::string& name, double force) {
+    auto s = run(R"({"version":1,"scene":"scene.json","duration_s":4,"targets":[{"id":"table_1","split_breaking_force_n":)" +
+                     std::to_string(force) + R"(}],"hazards":[)" + quake(0.5, 2.0, 3.5) + "]}",
+                 dir, name);
+    EXPECT_TRUE(s.ok()) << s.message();
+    auto data = scenario::readRun(dir / name);
+    EXPECT_TRUE(data.ok()) << data.message();
+    scene::TargetSpec spec;
+    spec.model = table;
+    spec.name = "table_1";
+    auto pieces = scenario::splitTarget(spec);
+    EXPECT_TRUE(pieces.ok()) << pieces.message();
+    std::vector<glm::dvec3> centres;
+    for (const auto& v : pieces->visuals) {
+      glm::vec3 lo, hi;
+      v.flatten().bounds(lo, hi);
+      centres.push_back(0.5 * glm::dvec3(lo + hi));
+    }
+    const auto a = data->at(0.0), b = data->at(4.0);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < centres.size(); ++i)
+      for (std::size_t j = i + 1; j < centres.size(); ++j) {
+        const std::string pi = "table_1/" + std::to_string(i), pj = "table_1/" + std::to_string(j);
+        const double d0 = glm::length(a.poses.at(pi).apply(centres[i]) - a.poses.at(pj).apply(centres[j]));
+        const double d1 = glm::length(b.poses.at(pi).apply(centres[i]) - b.poses.at(pj).apply(centres[j]));
+        worst = std::max(worst, std::abs(d1 - d0));
+      }
+    bool collapsed = false;
+    for (const auto& t : s->targets) {
+      EXPECT_EQ(t.pieceOf, "table_1");
+      collapsed |= t.collapsed;
+    }
+    EXPECT_GE(s->targets.size(), 2u) << "the table splits into parts";
+    return std::pair{worst, collapsed};
+  };
+  const auto [rigid, rigidCollapsed] = spread("strong", 1e7);
+  EXPECT_FALSE(rigidCollapsed);
+  EXPECT_LT(rigid, 0.002);
+  const auto [loose, looseCollapsed] = spread("weak", 2.0);
+  EXPECT_TRUE(looseCollapsed);
+  EXPECT_GT(loose, 0.01);
 }
 }  // namespace
 }  // namespace bsvr

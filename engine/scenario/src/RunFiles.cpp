@@ -104,6 +104,7 @@ core::Result<RunData> readRun(const fs::path& runDir) {
         info.modelUpAxis = t.value("up_axis", std::string("z"))[0];
         info.baseCentreOrigin = t.value("origin", std::string("base_centre")) == "base_centre";
         info.yawOffsetDeg = t.value("yaw_offset_deg", 0.0);
+        info.piece = t.value("piece", -1);
       } else {
         info.shape = t.at("shape").get<std::string>();
         const auto s = t.at("size_m").get<std::vector<double>>();

@@ -133,7 +133,9 @@ bool parseOverride(Fields& f, TargetOverride& o) {
     o.combustible = c;
   }
   if (!f.optNumber("anchor_breaking_force_n", o.anchorBreakingForceN)) return false;
+  if (!f.optNumber("split_breaking_force_n", o.splitBreakingForceN)) return false;
   if (!f.error.empty()) return false;
+  if (o.splitBreakingForceN && *o.splitBreakingForceN <= 0.0) return f.fail("split_breaking_force_n", "must be > 0");
   if (o.anchorBreakingForceN && *o.anchorBreakingForceN <= 0.0) return f.fail("anchor_breaking_force_n", "must be > 0");
   if (o.massKg && *o.massKg <= 0.0) return f.fail("mass_kg", "must be > 0");
   if (o.friction && *o.friction < 0.0) return f.fail("friction", "must be >= 0");

@@ -78,6 +78,63 @@ std::string fmt6(double v) {
 
 }  // namespace
 
+core::Result<TargetPieces> splitTarget(const scene::TargetSpec& spec) {
+  auto prepared = scene::prepareTarget(spec);
+  if (!prepared) return prepared.error();
+  physics::ShapeFromMeshOptions so;
+  so.method = physics::ShapeFromMeshOptions::Method::Decomposition;
+  const core::Mesh flat = prepared->model.flatten();
+  auto shape = physics::shapeFromMesh(flat, so);
+  if (!shape) return shape.error();
+  TargetPieces out;
+  std::vector<glm::dvec3> centres;
+  for (const physics::ShapePart& part : shape->parts) {
+    physics::Shape one;
+    one.parts.push_back(part);
+    auto mp = physics::massProperties(one);
+    if (!mp) return mp.error();
+    out.shapes.push_back(one);
+    out.volumes.push_back(mp->volume);
+    centres.push_back(part.local.apply(mp->centerOfMass));
+  }
+  // Each triangle goes to the part whose hull points come nearest its centroid.
+  std::vector<std::vector<std::uint32_t>> perPart(out.shapes.size());
+  std::vector<int> owner(flat.indices.size() / 3, 0);
+  for (std::size_t t = 0; t + 2 < flat.indices.size(); t += 3) {
+    const glm::dvec3 c = (glm::dvec3(flat.positions[flat.indices[t]]) + glm::dvec3(flat.positions[flat.indices[t + 1]]) +
+                          glm::dvec3(flat.positions[flat.indices[t + 2]])) / 3.0;
+    double best = std::numeric_limits<double>::max();
+    for (std::size_t k = 0; k < out.shapes.size(); ++k) {
+      const physics::ShapePart& part = out.shapes[k].parts[0];
+      for (const glm::dvec3& q : part.points) {
+        const double d = glm::length(part.local.apply(q) - c);
+        if (d < best) best = d, owner[t / 3] = static_cast<int>(k);
+      }
+    }
+  }
+  for (std::size_t k = 0; k < out.shapes.size(); ++k) {
+    core::Mesh m = flat;
+    m.name = spec.name + "/" + std::to_string(k);
+    m.indices.clear();
+    m.submeshes.clear();
+    const std::vector<core::Submesh> ranges =
+        flat.submeshes.empty() ? std::vector<core::Submesh>{{0, static_cast<std::uint32_t>(flat.indices.size()), 0}}
+                               : flat.submeshes;
+    for (const core::Submesh& r : ranges) {
+      core::Submesh sub{static_cast<std::uint32_t>(m.indices.size()), 0, r.material};
+      for (std::uint32_t i = r.firstIndex; i + 2 < r.firstIndex + r.indexCount; i += 3)
+        if (owner[i / 3] == static_cast<int>(k))
+          for (int j = 0; j < 3; ++j) m.indices.push_back(flat.indices[i + static_cast<std::uint32_t>(j)]);
+      sub.indexCount = static_cast<std::uint32_t>(m.indices.size()) - sub.firstIndex;
+      if (sub.indexCount) m.submeshes.push_back(sub);
+    }
+    core::Model model;
+    model.addMeshNode(std::move(m), spec.name + "/" + std::to_string(k));
+    out.visuals.push_back(std::move(model));
+  }
+  return out;
+}
+
 core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, const SimulateOptions& options,
                                   core::Progress& progress) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -150,6 +207,7 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
   std::map<std::string, const TargetOverride*> overrides;
   for (const TargetOverride& o : sc.overrides) overrides[o.id] = &o;
   std::map<std::string, physics::Shape> shapeCache;
+  std::vector<std::pair<std::size_t, physics::JointId>> splitJoints;  // (first piece's body, weld)
   if (sceneFile) {
     for (const scene::PlacedTarget& t : sceneFile->targets) {
       Body b;
@@ -162,6 +220,7 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
       b.info.yawOffsetDeg = t.spec.yawOffsetDeg;
       double mass = t.massKg, friction = t.spec.physics.friction, restitution = t.spec.physics.restitution;
       core::Pose pose = t.pose;
+      std::optional<double> splitForce;
       b.combustible = t.spec.physics.combustible;
       b.material = t.spec.physics.material;
       if (auto it = overrides.find(t.id); it != overrides.end()) {
@@ -171,6 +230,7 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
         if (o.restitution) restitution = *o.restitution;
         if (o.combustible) b.combustible = *o.combustible;
         if (o.anchorBreakingForceN) b.anchorForceN = *o.anchorBreakingForceN;
+        if (o.splitBreakingForceN) splitForce = *o.splitBreakingForceN;
         glm::dvec3 p = pose.translation();
         double yaw = scene::markerYaw(pose);
         if (o.position) p = *o.position;
@@ -179,6 +239,60 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
         overrides.erase(it);
       }
       if (!(mass > 0.0)) return core::fail("{}: target {}: mass {} kg; a target needs a mass > 0", kFn, t.id, mass);
+      if (splitForce) {
+        auto pieces = splitTarget(t.spec);
+        if (!pieces) return core::fail("{}: target {}: {}", kFn, t.id, pieces.message());
+        if (pieces->shapes.size() < 2) {
+          summary.warnings.push_back("target " + t.id + " is a single convex part: it cannot break apart");
+        } else {
+          double total = 0.0;
+          for (double v : pieces->volumes) total += v;
+          std::vector<std::size_t> members;
+          for (std::size_t k = 0; k < pieces->shapes.size(); ++k) {
+            Body pb = b;
+            pb.info.id = t.id + "/" + std::to_string(k);
+            pb.info.piece = static_cast<int>(k);
+            physics::BodyDesc d;
+            d.name = pb.info.id;
+            d.shape = pieces->shapes[k];
+            d.mass = mass * pieces->volumes[k] / total;
+            d.friction = friction;
+            d.restitution = restitution;
+            d.pose = pose;
+            auto id = world->addBody(d);
+            if (!id) return core::fail("{}: target {}: {}", kFn, pb.info.id, id.message());
+            pb.id = *id;
+            pb.mass = d.mass;
+            pb.height = t.size.z;
+            pb.start = pose;
+            pb.outcome.pieceOf = t.id;
+            pb.outcome.piece = static_cast<int>(k);
+            members.push_back(bodies.size());
+            bodies.push_back(std::move(pb));
+          }
+          // Weld every two parts whose bounds touch (within 1 cm) at the middle of their overlap.
+          std::vector<std::pair<glm::dvec3, glm::dvec3>> box;
+          for (const physics::Shape& sh : pieces->shapes) {
+            glm::dvec3 lo(1e300), hi(-1e300);
+            for (const physics::ShapePart& part : sh.parts)
+              for (const glm::dvec3& q : part.points) {
+                const glm::dvec3 w = part.local.apply(q);
+                lo = glm::min(lo, w), hi = glm::max(hi, w);
+              }
+            box.emplace_back(lo - glm::dvec3(0.01), hi + glm::dvec3(0.01));
+          }
+          for (std::size_t k = 0; k < box.size(); ++k)
+            for (std::size_t l = k + 1; l < box.size(); ++l) {
+              const glm::dvec3 lo = glm::max(box[k].first, box[l].first), hi = glm::min(box[k].second, box[l].second);
+              if (lo.x > hi.x || lo.y > hi.y || lo.z > hi.z) continue;
+              const glm::dvec3 pivot = pose.apply(0.5 * (lo + hi));
+              auto joint = world->addFixedJoint(bodies[members[k]].id, bodies[members[l]].id, pivot, *splitForce * sc.timeStepS);
+              if (!joint) return core::fail("{}: target {}: {}", kFn, t.id, joint.message());
+              splitJoints.push_back({members.front(), *joint});
+            }
+          continue;
+        }
+      }
       const std::string key = t.spec.model.string() + "|" + t.spec.units + "|" + std::to_string(t.spec.scale) + "|" +
                               t.spec.upAxis + "|" + std::to_string(t.spec.yawOffsetDeg) +
                               (t.spec.baseCentreOrigin ? "|b" : "|m");
@@ -440,6 +554,12 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
     }
   }
   progress.end();
+  for (const auto& [owner, joint] : splitJoints)
+    if (world->broken(joint)) ++bodies[owner].outcome.brokenJoints;
+  for (Body& b : bodies)
+    if (!b.outcome.pieceOf.empty())
+      for (const Body& other : bodies)
+        if (other.outcome.pieceOf == b.outcome.pieceOf && other.outcome.brokenJoints > 0) b.outcome.collapsed = true;
   for (Body& b : bodies) {
     measure(b);
     b.outcome.slid = b.outcome.maxDisplacementM > 0.01;
@@ -482,6 +602,7 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
       t["up_axis"] = std::string(1, b.info.modelUpAxis);
       t["origin"] = b.info.baseCentreOrigin ? "base_centre" : "model";
       t["yaw_offset_deg"] = b.info.yawOffsetDeg;
+      if (b.info.piece >= 0) t["piece"] = b.info.piece;
     } else {
       t["shape"] = b.info.shape;
       t["size_m"] = {b.info.size.x, b.info.size.y, b.info.size.z};
@@ -507,6 +628,13 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
                              {"tilt_deg", o.tiltDeg}, {"max_tilt_deg", o.maxTiltDeg}, {"slid", o.slid},
                              {"toppled", o.toppled}, {"burnt", o.burnt}, {"mass_lost_kg", o.massLostKg},
                              {"ignition_s", o.ignitionTimeS >= 0 ? json(o.ignitionTimeS) : json(nullptr)}});
+  for (std::size_t k = 0; k < summary.targets.size(); ++k)
+    if (!summary.targets[k].pieceOf.empty()) {
+      sj["targets"][k]["piece_of"] = summary.targets[k].pieceOf;
+      sj["targets"][k]["piece"] = summary.targets[k].piece;
+      sj["targets"][k]["collapsed"] = summary.targets[k].collapsed;
+      if (summary.targets[k].piece == 0) sj["targets"][k]["broken_joints"] = summary.targets[k].brokenJoints;
+    }
   for (std::size_t k = 0; k < summary.targets.size(); ++k)
     if (summary.targets[k].anchored)
       sj["targets"][k]["anchor_broken_s"] =

@@ -15,7 +15,8 @@
 //       "position": [x, y, z], "yaw_deg": 0, "combustible": false, "material": "wood",
 //       "anchor_breaking_force_n": 2000},    bolted to the floor: the weld breaks above this force
 //      {"id": "c1", "shape": "cylinder", "radius": 0.2, "height": 1.0, ...}, {"id": "s1", "shape": "sphere", "radius": 0.1, ...},
-//      {"id": "chair_3", "mass_kg": 9, "friction": 0.3}],          override (only physical fields and pose)
+//      {"id": "chair_3", "mass_kg": 9, "friction": 0.3},           override (only physical fields and pose)
+//      {"id": "table_2", "split_breaking_force_n": 400}],             its convex parts welded, breaking above 400 N
 //    "rooms": [{"name": "office", "min": [x, y], "max": [x, y]  or "polygon": [[x, y], ...],
 //               "ceiling_height_m": 2.6, "floor_z": 0, "leakage_area_m2": 0.01,
 //               "openings": [{"to": "corridor" | "outside", "width_m": 0.9, "sill_m": 0, "soffit_m": 2.1}]}],
@@ -70,6 +71,9 @@ struct TargetOverride {
   std::optional<glm::dvec3> position;
   std::optional<bool> combustible;
   std::optional<double> anchorBreakingForceN;
+  // Breaks apart: the model's convex parts become separate bodies welded together by joints that
+  // break above this force (a structure that can collapse); unset = one rigid body.
+  std::optional<double> splitBreakingForceN;
 };
 
 struct EarthquakeSpec {

@@ -31,7 +31,10 @@
 #include <string>
 #include <vector>
 
+#include "bsvr/core/Mesh.h"
 #include "bsvr/core/Pose.h"
+#include "bsvr/physics/World.h"
+#include "bsvr/scene/Targets.h"
 #include "bsvr/core/Progress.h"
 #include "bsvr/core/Result.h"
 #include "bsvr/scenario/Scenario.h"
@@ -47,6 +50,10 @@ struct TargetOutcome {
   double ignitionTimeS = -1.0;  // -1: never
   bool anchored = false;        // bolted to the floor
   double anchorBrokenS = -1.0;  // -1: held (or not anchored)
+  std::string pieceOf;          // a piece of a split target: that target's id ("" = a whole target)
+  int piece = -1;
+  int brokenJoints = 0;         // a split target's pieces: welds broken (counted on piece 0)
+  bool collapsed = false;       // a split target: some of its welds broke
 };
 
 struct RoomOutcome {
@@ -76,10 +83,21 @@ struct SimulateOptions {
 core::Result<RunSummary> simulate(const Scenario& scenario, const std::filesystem::path& runDir,
                                   const SimulateOptions& options, core::Progress& progress);
 
+// A target split into its convex parts (HACD, deterministic): one collision shape per part, its
+// volume, and the model's triangles assigned to the part they lie in (nearest part by centroid),
+// with the model's materials — for the physics and for drawing the pieces.
+struct TargetPieces {
+  std::vector<physics::Shape> shapes;
+  std::vector<double> volumes;
+  std::vector<core::Model> visuals;
+};
+core::Result<TargetPieces> splitTarget(const scene::TargetSpec& spec);
+
 // --- reading a run back (bsvr render RUNDIR --time T) ---
 
 struct RunTargetInfo {
   std::string id;
+  int piece = -1;               // >= 0: this piece of the split model (its convex part and triangles)
   std::filesystem::path model;  // empty for primitives
   std::string shape;            // primitive: box | cylinder | sphere
   glm::dvec3 size{0.0};         // primitive box size, or (2r, 2r, h) for cylinders and spheres
