@@ -98,6 +98,8 @@ TEST(Scenario, BadInputNamesTheFileAndField) {
       {R"({"version":1,"ground":"plane","hazards":[{"type":"fire","position":[0,0,0],"q_max_kw":-5}]})",
        "hazards[0].q_max_kw: must be > 0"},
       {R"({"version":1,"ground":"plane","hazards":[{"type":"flood"}]})", "'flood' is not earthquake or fire"},
+      {R"({"version":1,"ground":"plane","smoke":{"heat_loss_fraction":1.5}})", "smoke.heat_loss_fraction"},
+      {R"({"version":1,"ground":"plane","smoke":{"soot":1}})", "smoke.soot: unknown key"},
       {R"({"version":1,"ground":"plane","targets":[{"id":"s","shape":"box","size":[1,1,1],"mass_kg":5,"position":[0,0,0],)"
        R"("anchor_breaking_force_n":-1}]})",
        "targets[0].anchor_breaking_force_n: must be > 0"},

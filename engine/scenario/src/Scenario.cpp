@@ -507,6 +507,17 @@ core::Result<Scenario> parseScenario(const std::string& text, const fs::path& pa
     if (!rooms) return (f.fail("rooms_from_building", rooms.message()), failed());
     s.rooms = std::move(*rooms);
   }
+  if (const json* smoke = f.get("smoke")) {
+    if (!smoke->is_object()) return (f.fail("smoke", "expected an object"), failed());
+    Fields g{*smoke, "smoke", error, {}};
+    g.number("heat_loss_fraction", s.smoke.heat_loss_fraction);
+    g.number("ambient_c", s.smoke.ambient_c);
+    g.number("visibility_c", s.smoke.visibility_c);
+    if (!g.done()) return failed();
+    if (s.smoke.heat_loss_fraction < 0.0 || s.smoke.heat_loss_fraction >= 1.0)
+      return (g.fail("heat_loss_fraction", "must be within [0, 1)"), failed());
+    if (s.smoke.visibility_c <= 0.0) return (g.fail("visibility_c", "must be > 0"), failed());
+  }
   if (const json* hazards = f.get("hazards")) {
     if (!hazards->is_array()) return (f.fail("hazards", "expected a list"), failed());
     for (std::size_t i = 0; i < hazards->size(); ++i) {

@@ -428,7 +428,7 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
       summary.warnings.push_back("no rooms given: the smoke fills one room spanning the map (" +
                                  std::to_string(hi.x - lo.x) + " x " + std::to_string(hi.y - lo.y) + " m)");
     }
-    auto sm = hazards::SmokeModel::create(rooms);
+    auto sm = hazards::SmokeModel::create(rooms, sc.smoke);
     if (!sm) return core::fail("{}: {}: rooms: {}", kFn, sc.path.string(), sm.message());
     auto hf = hazards::HazardField::create(std::move(*fm), std::move(*sm));
     if (!hf) return core::fail("{}: {}: {}", kFn, sc.path.string(), hf.message());

@@ -21,6 +21,8 @@
 //               "ceiling_height_m": 2.6, "floor_z": 0, "leakage_area_m2": 0.01,
 //               "openings": [{"to": "corridor" | "outside", "width_m": 0.9, "sill_m": 0, "soffit_m": 2.1}]}],
 //    "rooms_from_building": "building.json",   rooms and doors of a sample-building description instead
+//    "smoke": {"heat_loss_fraction": 0.3,      share of the convective heat lost to walls and ceiling (default 0)
+//              "ambient_c": 20, "visibility_c": 8},   C = 8 light-emitting signs, 3 reflecting
 //    "hazards": [
 //      {"type": "earthquake", "record": "elcentro.txt", "format": "series" | "at2", "dt": 0.02,
 //       "units": "g" | "mps2" | "cmps2", "scale_to_pga_g": 0.5, "direction_deg": 0, "start_s": 1,
@@ -99,6 +101,7 @@ struct Scenario {
   std::vector<PrimitiveTarget> primitives;
   std::vector<TargetOverride> overrides;
   std::vector<hazards::RoomDesc> rooms;  // openings resolved to room indices
+  hazards::SmokeOptions smoke;           // "smoke": {"heat_loss_fraction", "ambient_c", "visibility_c"}
   std::vector<EarthquakeSpec> earthquakes;
   std::vector<hazards::FireDesc> fires;
 };
