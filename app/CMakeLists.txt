@@ -7,7 +7,7 @@ target_include_directories(bsvr PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_compile_options(bsvr PRIVATE -Wall -Wextra -Wpedantic)
 set(bsvr_app_deps bsvr_core bsvr_io bsvr_render bsvr_building bsvr_sim bsvr_mapping_route bsvr_mapping_capture bsvr_mapping_eval bsvr_mapping_rgbd bsvr_mapping_mapper)
 # Modules of issues 5 and 6, linked once they exist (they are written alongside).
-foreach(t bsvr_mapping_polygon bsvr_mapping_markers bsvr_scene bsvr_hazards bsvr_physics bsvr_scenario)
+foreach(t bsvr_mapping_polygon bsvr_mapping_markers bsvr_scene bsvr_hazards bsvr_physics bsvr_crowd bsvr_scripting bsvr_scenario)
   if(TARGET ${t})
     list(APPEND bsvr_app_deps ${t})
   endif()

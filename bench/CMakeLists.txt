@@ -51,3 +51,18 @@ add_executable(bench_physics PhysicsBench.cpp)
 target_link_libraries(bench_physics PRIVATE bsvr_physics bsvr_hazards bsvr_building bsvr_io bsvr_core benchmark::benchmark)
 target_compile_definitions(bench_physics PRIVATE BSVR_EXTERNAL_DATA_DIR="${BSVR_EXTERNAL_DATA}"
                            BSVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# bench_crowd (issue 7): ms per step for 1k-10k agents, bsvr's crowd against DetourCrowd (Debian
+# librecast-dev) on the same Recast navmesh (crowd::NavMesh::detourData) with the same agents.
+find_path(BENCH_RECAST_INCLUDE_DIR recastnavigation/DetourCrowd.h)
+find_library(BENCH_DETOUR_CROWD_LIBRARY DetourCrowd)
+find_library(BENCH_DETOUR_LIBRARY Detour)
+if(BENCH_RECAST_INCLUDE_DIR AND BENCH_DETOUR_CROWD_LIBRARY AND BENCH_DETOUR_LIBRARY)
+  add_executable(bench_crowd CrowdBench.cpp)
+  target_link_libraries(bench_crowd PRIVATE bsvr_crowd bsvr_building bsvr_core
+                        ${BENCH_DETOUR_CROWD_LIBRARY} ${BENCH_DETOUR_LIBRARY})
+  target_include_directories(bench_crowd SYSTEM PRIVATE ${BENCH_RECAST_INCLUDE_DIR})
+  target_compile_definitions(bench_crowd PRIVATE BSVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+else()
+  message(STATUS "bench_crowd: DetourCrowd (librecast-dev) not found, bench_crowd is left out")
+endif()

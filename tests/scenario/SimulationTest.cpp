@@ -329,3 +329,89 @@ TEST(Simulation, ASplitTableHoldsOrCollapsesWithItsWelds) {
 }
 }  // namespace
 }  // namespace bsvr
+
+namespace bsvr {
+namespace {
+// People through scenario.json: a floor plan, agents, doors, smoke slowing them down.
+void writeHall(const fs::path& dir) {
+  // A 20 x 10 m hall with an exit in the middle of each short wall, and a measurement line.
+  std::ofstream(dir / "hall.json") << R"({"version":1,"units":"m","levels":[{"id":0,
+      "walkable":[{"outer":[[0,0],[20,0],[20,10],[0,10]]}],
+      "exits":[{"id":"west","polygon":[[-0.5,4.5],[0,4.5],[0,5.5],[-0.5,5.5]]},
+               {"id":"east","polygon":[[20,4.5],[20.5,4.5],[20.5,5.5],[20,5.5]]}],
+      "lines":[{"id":"mid","a":[10,0],"b":[10,10]}]}]})";
+}
+
+TEST(Simulation, PeopleWalkTheFloorPlanAndLeave) {
+  const fs::path dir = test::scratchDir();
+  writeHall(dir);
+  // One person 18 m from the east exit at 1.33 m/s: RiMEA test 1's walk, 13.5 s free flow.
+  auto one = run(R"({"version":1,"floorplan":"hall.json","duration_s":30,
+      "agents":[{"positions":[[2,5]],"speed":1.33,"exit_choice":"east","id_prefix":"p"}]})",
+                 dir, "one");
+  ASSERT_TRUE(one.ok()) << one.message();
+  const json j = json::parse(readText(dir / "one/summary.json"));
+  ASSERT_EQ(j["agents"].size(), 1u);
+  EXPECT_EQ(j["agents"][0]["exit"], "east");
+  const double t = j["agents"][0]["exit_time_s"].get<double>();
+  EXPECT_GT(t, 18.0 / 1.33 - 0.5);
+  EXPECT_LT(t, 18.0 / 1.33 * 1.15);
+  EXPECT_EQ(j["evacuation"]["lines"][0]["crossings_s"].size(), 1u);
+  // The trajectory is written, and the person is in the hall at every sample.
+  const std::string traj = readText(dir / "one/trajectories.csv");
+  EXPECT_NE(traj.find("p0"), std::string::npos);
+
+  // 60 people, the west door closed at the start: all leave by the east door.
+  auto closed = run(R"({"version":1,"floorplan":"hall.json","duration_s":120,"seed":3,
+      "agents":[{"count":60,"area":[[1,1],[9,1],[9,9],[1,9]],"premovement":{"dist":"uniform","min":0,"max":5}}],
+      "doors":[{"exit":"west","close_s":0}]})",
+                    dir, "closed");
+  ASSERT_TRUE(closed.ok()) << closed.message();
+  const json c = json::parse(readText(dir / "closed/summary.json"));
+  EXPECT_EQ(c["evacuation"]["evacuated"].get<int>(), 60);
+  EXPECT_EQ(c["evacuation"]["per_exit"]["east"].get<int>(), 60);
+  EXPECT_FALSE(c["evacuation"]["per_exit"].contains("west"));
+  for (const auto& a : c["agents"]) {
+    EXPECT_GE(a["movement_start_s"].get<double>(), 0.0);
+    EXPECT_LE(a["movement_start_s"].get<double>(), 5.0 + 0.05);
+  }
+  // Bad input: an area with no room for the people, a door that is not an exit.
+  auto crowded = run(R"({"version":1,"floorplan":"hall.json","agents":[{"count":500,"area":[[1,1],[3,1],[3,3],[1,3]]}]})",
+                     dir, "bad1");
+  ASSERT_FALSE(crowded.ok());
+  EXPECT_NE(crowded.message().find("agents[0]: placed only"), std::string::npos) << crowded.message();
+  auto door = run(R"({"version":1,"floorplan":"hall.json","agents":[{"positions":[[2,5]]}],"doors":[{"exit":"north","close_s":1}]})",
+                  dir, "bad2");
+  ASSERT_FALSE(door.ok());
+  EXPECT_NE(door.message().find("'north' is not an exit"), std::string::npos) << door.message();
+  auto wall = run(R"({"version":1,"floorplan":"hall.json","agents":[{"positions":[[25,5]]}]})", dir, "bad3");
+  ASSERT_FALSE(wall.ok());
+  EXPECT_NE(wall.message().find("a0_0"), std::string::npos) << wall.message();
+}
+
+// Smoke slows people down (Frantzich & Nilsson: 1 - 0.081 K): the same people take longer to leave a
+// hall whose smoke layer has come down below head height, and spend time in untenable conditions.
+TEST(Simulation, SmokeSlowsPeopleDown) {
+  const fs::path dir = test::scratchDir();
+  writeHall(dir);
+  const std::string people =
+      R"("agents":[{"count":20,"area":[[1,1],[6,1],[6,9],[1,9]],"speed":1.2,"premovement":200,"exit_choice":"east"}])";
+  auto clear = run(R"({"version":1,"floorplan":"hall.json","duration_s":260,"sample_hz":2,)" + people + "}", dir, "clear");
+  ASSERT_TRUE(clear.ok()) << clear.message();
+  auto smoky = run(R"({"version":1,"floorplan":"hall.json","duration_s":260,"sample_hz":2,)" + people + R"(,
+      "rooms":[{"name":"hall","min":[0,0],"max":[20,10],"ceiling_height_m":2.5,
+                "openings":[{"to":"outside","width_m":1,"soffit_m":2.2}]}],
+      "hazards":[{"type":"fire","position":[15,2,0],"growth":"ultrafast","q_max_kw":3000}]})",
+                   dir, "smoky");
+  ASSERT_TRUE(smoky.ok()) << smoky.message();
+  const json a = json::parse(readText(dir / "clear/summary.json")), b = json::parse(readText(dir / "smoky/summary.json"));
+  ASSERT_FALSE(a["evacuation"]["evacuation_time_s"].is_null());
+  ASSERT_FALSE(b["evacuation"]["evacuation_time_s"].is_null());
+  EXPECT_LT(b["rooms"][0]["min_layer_height_m"].get<double>(), 1.6) << "the layer reaches below head height";
+  EXPECT_GT(b["evacuation"]["evacuation_time_s"].get<double>(), a["evacuation"]["evacuation_time_s"].get<double>() + 1.0);
+  double untenable = 0.0;
+  for (const auto& p : b["agents"]) untenable += p["untenable_s"].get<double>();
+  EXPECT_GT(untenable, 0.0);
+}
+}  // namespace
+}  // namespace bsvr

@@ -422,6 +422,80 @@ core::Result<std::vector<hazards::RoomDesc>> roomsFromBuilding(const fs::path& f
   return rooms;
 }
 
+// A number (fixed) or {"dist": ...}.
+bool parseDistribution(Fields& f, const std::string& key, crowd::Distribution& out) {
+  const json* v = f.get(key);
+  if (!v) return true;
+  if (v->is_number()) {
+    const double x = v->get<double>();
+    if (!std::isfinite(x) || x < 0.0) return f.fail(key, "must be a finite number >= 0");
+    out = crowd::Distribution::fixed(x);
+    return true;
+  }
+  if (!v->is_object()) return f.fail(key, "expected a number or {\"dist\": ...}");
+  Fields g{*v, f.at.empty() ? key : f.at + "." + key, f.error, {}};
+  std::string dist;
+  if (!g.string("dist", dist, true)) return false;
+  double mean = 0, sd = 0, lo = 0, hi = 1e9;
+  g.number("mean", mean);
+  g.number("sd", sd);
+  g.number("min", lo);
+  g.number("max", hi);
+  if (!f.error.empty()) return false;
+  if (dist == "weidmann") out = crowd::Distribution::weidmann();
+  else if (dist == "normal") out = crowd::Distribution::normal(mean, sd, lo, hi);
+  else if (dist == "uniform") out = crowd::Distribution::uniform(lo, hi);
+  else if (dist == "lognormal") out = crowd::Distribution::logNormal(mean, sd, lo, hi);
+  else if (dist == "rimea_age") out = crowd::Distribution::rimeaAge(g.has("min") ? lo : 20.0, g.has("max") ? hi : 80.0);
+  else return g.fail("dist", "'" + dist + "' is not normal, uniform, lognormal, weidmann or rimea_age");
+  if (sd < 0.0 || hi < lo) return g.fail("", "needs sd >= 0 and max >= min");
+  return g.done();
+}
+
+bool parsePoints(Fields& f, const std::string& key, std::vector<glm::dvec2>& out, std::size_t minCount) {
+  const json* v = f.get(key);
+  if (!v) return true;
+  if (!v->is_array() || v->size() < minCount)
+    return f.fail(key, "expected at least " + std::to_string(minCount) + " [x, y] points");
+  for (const auto& q : *v) {
+    if (!q.is_array() || q.size() != 2 || !q[0].is_number() || !q[1].is_number() ||
+        !std::isfinite(q[0].get<double>()) || !std::isfinite(q[1].get<double>()))
+      return f.fail(key, "expected [x, y] points");
+    out.push_back({q[0].get<double>(), q[1].get<double>()});
+  }
+  return true;
+}
+
+bool parseAgents(Fields& f, const json& list, std::vector<AgentGroupSpec>& groups) {
+  if (!list.is_array()) return f.fail("agents", "expected a list");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    Fields g{list[i], "agents[" + std::to_string(i) + "]", f.error, {}};
+    if (!list[i].is_object()) return g.fail("", "expected an object");
+    AgentGroupSpec a;
+    a.idPrefix = "a" + std::to_string(i) + "_";
+    double count = 0;
+    if (!g.number("count", count)) return false;
+    if (count < 0 || count != std::floor(count) || count > 1e6) return g.fail("count", "expected a whole number >= 0");
+    a.count = static_cast<std::size_t>(count);
+    if (!parsePoints(g, "area", a.area, 3) || !parsePoints(g, "positions", a.positions, 1)) return false;
+    if (a.count > 0 && a.area.empty()) return g.fail("area", "missing: where to place the count agents");
+    if (a.count == 0 && a.positions.empty()) return g.fail("", "give \"count\" with an \"area\", or \"positions\"");
+    double level = 0;
+    g.number("level", level);
+    a.level = static_cast<int>(level);
+    g.string("id_prefix", a.idPrefix);
+    if (!parseDistribution(g, "speed", a.speed) || !parseDistribution(g, "premovement", a.premovement)) return false;
+    std::string choice = "quickest";
+    g.string("exit_choice", choice);
+    if (choice == "quickest") a.exitChoice = crowd::ExitChoice::Quickest;
+    else if (choice == "nearest") a.exitChoice = crowd::ExitChoice::Nearest;
+    else a.exitChoice = crowd::ExitChoice::Fixed, a.exitId = choice;
+    if (!g.done()) return false;
+    groups.push_back(std::move(a));
+  }
+  return true;
+}
+
 }  // namespace
 
 core::Result<Scenario> parseScenario(const std::string& text, const fs::path& path, const fs::path& baseDir) {
@@ -443,7 +517,8 @@ core::Result<Scenario> parseScenario(const std::string& text, const fs::path& pa
   double version = 0;
   if (!f.number("version", version, true)) return failed();
   if (version != 1.0) return (f.fail("version", "expected 1"), failed());
-  std::string scene, map, ground;
+  std::string scene, map, ground, floorplan;
+  f.string("floorplan", floorplan);
   f.string("scene", scene);
   f.string("map", map);
   f.string("ground", ground);
@@ -451,8 +526,15 @@ core::Result<Scenario> parseScenario(const std::string& text, const fs::path& pa
   if (!ground.empty() && ground != "plane") return (f.fail("ground", "expected \"plane\""), failed());
   s.groundPlane = ground == "plane";
   if (!scene.empty() && !map.empty()) return (f.fail("map", "give \"scene\" or \"map\", not both"), failed());
-  if (scene.empty() && map.empty() && !s.groundPlane)
-    return (f.fail("scene", "missing: give \"scene\" (scene.json), \"map\" (a map bundle) or \"ground\": \"plane\""), failed());
+  if (scene.empty() && map.empty() && !s.groundPlane && floorplan.empty())
+    return (f.fail("scene", "missing: give \"scene\" (scene.json), \"map\" (a map bundle), \"floorplan\" or \"ground\": \"plane\""),
+            failed());
+  if (!floorplan.empty()) {
+    std::error_code fec;
+    s.floorplan = resolve(floorplan);
+    if (!fs::is_regular_file(*s.floorplan, fec))
+      return (f.fail("floorplan", "no such file: " + s.floorplan->string()), failed());
+  }
   std::error_code ec;
   if (!scene.empty()) {
     s.scene = resolve(scene);
@@ -543,6 +625,37 @@ core::Result<Scenario> parseScenario(const std::string& text, const fs::path& pa
     }
   }
   if (s.earthquakes.size() > 1) return (f.fail("hazards", "at most one earthquake per scenario"), failed());
+  if (const json* agents = f.get("agents")) {
+    if (!parseAgents(f, *agents, s.agents)) return failed();
+    if (!s.agents.empty() && !s.floorplan)
+      return (f.fail("agents", "people need a \"floorplan\" to walk on (a floorplan.json or a grid YAML)"), failed());
+  }
+  if (const json* doors = f.get("doors")) {
+    if (!doors->is_array()) return (f.fail("doors", "expected a list"), failed());
+    for (std::size_t i = 0; i < doors->size(); ++i) {
+      Fields g{(*doors)[i], "doors[" + std::to_string(i) + "]", error, {}};
+      DoorEvent d;
+      g.string("exit", d.exitId, true);
+      if (g.has("close_s") == g.has("open_s")) return (g.fail("", "give close_s or open_s"), failed());
+      d.close = g.has("close_s");
+      g.number(d.close ? "close_s" : "open_s", d.timeS, true);
+      if (!g.done()) return failed();
+      s.doors.push_back(d);
+    }
+  }
+  if (const json* c = f.get("crowd")) {
+    if (!c->is_object()) return (f.fail("crowd", "expected an object"), failed());
+    Fields g{*c, "crowd", error, {}};
+    double threads = s.crowdThreads;
+    g.number("dt", s.crowdDtS);
+    g.number("agent_radius_m", s.agentRadiusM);
+    g.number("threads", threads);
+    if (!g.done()) return failed();
+    if (s.crowdDtS <= 0.0 || s.crowdDtS > 0.05) return (g.fail("dt", "must be within (0, 0.05] s"), failed());
+    if (s.agentRadiusM <= 0.0 || s.agentRadiusM > 1.0) return (g.fail("agent_radius_m", "must be within (0, 1] m"), failed());
+    if (threads < 1 || threads > 64) return (g.fail("threads", "must be within 1..64"), failed());
+    s.crowdThreads = static_cast<int>(threads);
+  }
   if (!f.done()) return failed();
   return s;
 }

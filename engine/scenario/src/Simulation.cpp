@@ -11,8 +11,12 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <random>
+#include <unordered_map>
 
 #include "bsvr/core/Log.h"
+#include "bsvr/crowd/Crowd.h"
+#include "bsvr/crowd/FloorPlan.h"
 #include "bsvr/hazards/HazardField.h"
 #include "bsvr/io/Gltf.h"
 #include "bsvr/io/Ply.h"
@@ -435,6 +439,110 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
     field = std::move(*hf);
   }
 
+  // --- people ---
+  std::optional<crowd::Crowd> people;
+  std::vector<double> untenableS;
+  if (!sc.agents.empty()) {
+    auto plan = crowd::readFloorPlan(*sc.floorplan);
+    if (!plan) return plan.error();
+    crowd::CrowdOptions co;
+    co.dt = sc.crowdDtS;
+    co.agentRadius = sc.agentRadiusM;
+    co.threads = sc.crowdThreads;
+    co.seed = sc.seed;
+    auto made = crowd::Crowd::create(*plan, co);
+    if (!made) return core::fail("{}: {}: floorplan: {}", kFn, sc.path.string(), made.message());
+    crowd::Crowd c = std::move(*made);
+    // Random placement in each group's area (from the seed): walkable, clear of walls by the radius,
+    // clear of the people already placed by a diameter.
+    const double r = sc.agentRadiusM;
+    std::unordered_map<long long, std::vector<glm::dvec2>> placed;  // 1 m cells
+    auto cellKey = [](int level, long long x, long long y) { return (static_cast<long long>(level) << 48) ^ (x << 24) ^ y; };
+    auto clearOfOthers = [&](int level, const glm::dvec2& p) {
+      const long long cx = static_cast<long long>(std::floor(p.x)), cy = static_cast<long long>(std::floor(p.y));
+      for (long long dx = -1; dx <= 1; ++dx)
+        for (long long dy = -1; dy <= 1; ++dy) {
+          auto it = placed.find(cellKey(level, cx + dx, cy + dy));
+          if (it == placed.end()) continue;
+          for (const glm::dvec2& q : it->second)
+            if (glm::length(q - p) < 2.0 * r + 0.02) return false;
+        }
+      return true;
+    };
+    auto remember = [&](int level, const glm::dvec2& p) {
+      placed[cellKey(level, static_cast<long long>(std::floor(p.x)), static_cast<long long>(std::floor(p.y)))].push_back(p);
+    };
+    std::vector<crowd::AgentDesc> descs;
+    for (std::size_t g = 0; g < sc.agents.size(); ++g) {
+      const AgentGroupSpec& a = sc.agents[g];
+      auto desc = [&](const glm::dvec2& p) {
+        crowd::AgentDesc d;
+        d.id = a.idPrefix + std::to_string(descs.size());
+        d.position = p;
+        d.level = a.level;
+        d.speed = a.speed;
+        d.premovement = a.premovement;
+        d.exitChoice = a.exitChoice;
+        d.exitId = a.exitId;
+        return d;
+      };
+      for (const glm::dvec2& p : a.positions) {
+        descs.push_back(desc(p));
+        remember(a.level, p);
+      }
+      if (a.count == 0) continue;
+      glm::dvec2 lo = a.area[0], hi = a.area[0];
+      for (const glm::dvec2& p : a.area) lo = glm::min(lo, p), hi = glm::max(hi, p);
+      std::mt19937_64 rng(sc.seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull * (g + 1));
+      std::uniform_real_distribution<double> ux(lo.x, hi.x), uy(lo.y, hi.y);
+      std::size_t n = 0, tries = 0;
+      while (n < a.count && tries < 2000 * a.count + 1000) {
+        ++tries;
+        const glm::dvec2 p(ux(rng), uy(rng));
+        if (!crowd::pointInRing(a.area, p) || !c.field().walkable(a.level, p) ||
+            c.field().wallDistance(a.level, p) < r + 0.02 || !clearOfOthers(a.level, p))
+          continue;
+        descs.push_back(desc(p));
+        remember(a.level, p);
+        ++n;
+      }
+      if (n < a.count)
+        return core::fail("{}: {}: agents[{}]: placed only {} of {} people in the area (too small, or not walkable on "
+                          "level {})",
+                          kFn, sc.path.string(), g, n, a.count, a.level);
+    }
+    if (core::Status st = c.addAgents(descs); !st) return core::fail("{}: {}: agents: {}", kFn, sc.path.string(), st.message());
+    if (!c.trappedReport().empty()) summary.warnings.push_back("people with no reachable exit: " + c.trappedReport());
+    people = std::move(c);
+    untenableS.assign(people->agentCount(), 0.0);
+    if (field) {
+      // Walking speed in smoke (Frantzich & Nilsson 2003, as in FDS+Evac): v = v0 (1 + (beta/alpha) K),
+      // alpha = 0.706 m/s, beta = -0.057 m^2/s, at least 0.1 v0; K at head height (1.6 m) when in the layer.
+      const hazards::HazardField* hf = &*field;
+      people->setSpeedFactorFunction([hf](const crowd::Agent& a, double t) {
+        const hazards::PointConditions pc = hf->at(glm::dvec3(a.position, 1.6), t);
+        if (!pc.in_smoke_layer || pc.room < 0) return 1.0;
+        const double k = hf->roomAt(pc.room, t).extinction_per_m;
+        return std::max(0.1, 1.0 - (0.057 / 0.706) * k);
+      });
+    }
+  }
+  for (const DoorEvent& d : sc.doors)
+    if (!people || people->field().exitIndex(d.exitId) < 0)
+      return core::fail("{}: {}: doors: '{}' is not an exit of the floor plan", kFn, sc.path.string(), d.exitId);
+  std::vector<bool> doorDone(sc.doors.size(), false);
+  std::string trajectoriesCsv = "t,id,level,x,y,z,speed,state\n";
+  auto stateName = [](crowd::AgentState st) {
+    switch (st) {
+      case crowd::AgentState::Waiting: return "waiting";
+      case crowd::AgentState::Moving: return "moving";
+      case crowd::AgentState::Evacuated: return "evacuated";
+      case crowd::AgentState::Trapped: return "trapped";
+    }
+    return "?";
+  };
+  const std::size_t crowdEvery = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(sc.crowdDtS / sc.timeStepS)));
+
   // --- the loop ---
   std::string targetsCsv = "t,id,x,y,z,qx,qy,qz,qw,burnt_fraction\n";
   std::string groundCsv = "t,dx,dy,dz\n";
@@ -482,6 +590,12 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
       targetsCsv += ts + "," + b.info.id + "," + fmt6(x.x) + "," + fmt6(x.y) + "," + fmt6(x.z) + "," + fmt6(q.x) + "," +
                     fmt6(q.y) + "," + fmt6(q.z) + "," + fmt6(q.w) + "," + fmt6(burntFraction(b, t)) + "\n";
     }
+    if (people)
+      for (const crowd::Agent& a : people->agents()) {
+        if (a.state == crowd::AgentState::Evacuated && a.exitTime < t - 1e-9) continue;  // out: listed once
+        trajectoriesCsv += ts + "," + a.id + "," + std::to_string(a.level) + "," + fmt6(a.position.x) + "," +
+                           fmt6(a.position.y) + ",0.000000," + fmt6(glm::length(a.velocity)) + "," + stateName(a.state) + "\n";
+      }
     const glm::dvec3 g = world->ground().displacement;
     groundCsv += ts + "," + fmt6(g.x) + "," + fmt6(g.y) + "," + fmt6(g.z) + "\n";
     if (!field) return;
@@ -527,6 +641,21 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
         if (o.firstUntenableS < 0 && (s.untenable_temperature || s.untenable_visibility || s.untenable_radiation))
           o.firstUntenableS = t;
       }
+    }
+    if (people && i % crowdEvery == 0) {
+      for (std::size_t k = 0; k < sc.doors.size(); ++k)
+        if (!doorDone[k] && sc.doors[k].timeS <= t + 1e-9) {
+          doorDone[k] = true;
+          if (sc.doors[k].close) people->closeExit(sc.doors[k].exitId);
+          else people->openExit(sc.doors[k].exitId);
+        }
+      people->step();
+      if (field)
+        for (std::size_t k = 0; k < people->agentCount(); ++k) {
+          const crowd::Agent& a = people->agent(k);
+          if (a.state != crowd::AgentState::Waiting && a.state != crowd::AgentState::Moving) continue;
+          if (field->at(glm::dvec3(a.position, 1.6), t).untenable) untenableS[k] += sc.crowdDtS;
+        }
     }
     if (i % 4 == 0 || i == steps)
       for (Body& b : bodies) {
@@ -658,6 +787,54 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
     for (const hazards::IgnitionEvent& e : field->fires().events())
       sj["ignitions"].push_back({{"t", e.time_s}, {"target", e.item_id}, {"flux_kw_m2", e.flux_kw_m2}});
   }
+  if (people) {
+    sj["agents"] = json::array();
+    std::vector<double> exitTimes;
+    std::map<std::string, int> perExit;
+    for (std::size_t k = 0; k < people->agentCount(); ++k) {
+      const crowd::Agent& a = people->agent(k);
+      const bool out = a.state == crowd::AgentState::Evacuated;
+      const std::string exitName = out && a.exitUsed >= 0 ? people->field().exit(a.exitUsed).id : std::string();
+      if (out) exitTimes.push_back(a.exitTime), ++perExit[exitName];
+      sj["agents"].push_back({{"id", a.id},
+                              {"movement_start_s", a.movementStart >= 0 ? json(a.movementStart) : json(nullptr)},
+                              {"exit", out ? json(exitName) : json(nullptr)},
+                              {"exit_time_s", out ? json(a.exitTime) : json(nullptr)},
+                              {"path_length_m", a.pathLength},
+                              {"untenable_s", untenableS[k]},
+                              {"state", stateName(a.state)}});
+    }
+    std::sort(exitTimes.begin(), exitTimes.end());
+    json ev;
+    ev["people"] = people->agentCount();
+    ev["evacuated"] = exitTimes.size();
+    ev["evacuation_time_s"] =
+        exitTimes.size() == people->agentCount() && !exitTimes.empty() ? json(exitTimes.back()) : json(nullptr);
+    ev["p95_s"] = exitTimes.empty() ? json(nullptr)
+                                    : json(exitTimes[std::min(exitTimes.size() - 1,
+                                                              static_cast<std::size_t>(std::ceil(0.95 * exitTimes.size())) - 1)]);
+    ev["per_exit"] = perExit;
+    // Flow per exit in 10 s bins: persons per bin.
+    json flow = json::object();
+    for (const crowd::ExitEvent& e : people->exitEvents()) {
+      const std::string id = people->field().exit(e.exit).id;
+      const std::size_t bin = static_cast<std::size_t>(e.time / 10.0);
+      if (!flow.contains(id)) flow[id] = json::array();
+      while (flow[id].size() <= bin) flow[id].push_back(0);
+      flow[id][bin] = flow[id][bin].get<int>() + 1;
+    }
+    ev["flow_per_10s"] = flow;
+    ev["lines"] = json::array();
+    for (const std::string& id : people->lineIds()) {
+      json times = json::array();
+      for (const crowd::LineCrossing& lc : people->lineCrossings(id)) times.push_back(lc.time);
+      ev["lines"].push_back({{"id", id}, {"crossings_s", times}});
+    }
+    ev["max_density_per_m2"] = people->stats().maxDensity;
+    ev["time_above_3_5_per_m2_s"] = people->stats().timeAboveDensity;
+    ev["still_inside"] = people->agentCount() - exitTimes.size();
+    sj["evacuation"] = ev;
+  }
   sj["warnings"] = summary.warnings;
 
   const fs::path tmp = runDir.string() + ".tmp";
@@ -666,7 +843,8 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
   if (ec) return core::fail("{}: {}: cannot create: {}", kFn, tmp.string(), ec.message());
   for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
            {"run.json", run.dump(2) + "\n"}, {"summary.json", sj.dump(2) + "\n"}, {"targets.csv", targetsCsv},
-           {"ground.csv", groundCsv}, {"fires.csv", firesCsv}, {"rooms.csv", roomsCsv}})
+           {"ground.csv", groundCsv}, {"fires.csv", firesCsv}, {"rooms.csv", roomsCsv},
+           {"trajectories.csv", trajectoriesCsv}})
     if (core::Status s = writeText(tmp / name, text); !s) return s.error();
   fs::remove_all(runDir, ec);
   fs::rename(tmp, runDir, ec);

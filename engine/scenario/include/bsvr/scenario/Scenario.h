@@ -32,7 +32,16 @@
 //      {"type": "fire", "id": "f1", "position": [x, y, z], "growth": "slow" | "medium" | "fast" | "ultrafast",
 //       "alpha_kw_s2": 0.05, "q_max_kw": 1000, "start_s": 0, "decay": "none" | "linear" | "exponential",
 //       "fuel_energy_mj": 0, "decay_start_s": 0, "decay_time_s": 0, "radiative_fraction": 0.3, "soot_yield": 0.015}]}
-// Exactly one of "scene", "map" or "ground": "plane" is required ("ground": "plane" may accompany a map).
+//    "floorplan": "floorplan.json" | "map.yaml",   where people walk (engine/crowd's floor plan format)
+//    "agents": [{"count": 50, "area": [[x, y], ...], "level": 0, "id_prefix": "staff",
+//                "speed": 1.34 | {"dist": "normal", "mean": 1.34, "sd": 0.26, "min": 0.5, "max": 2.2} | {"dist": "weidmann"}
+//                         | {"dist": "uniform", "min", "max"} | {"dist": "lognormal", "mean", "sd"} | {"dist": "rimea_age", "min": 20, "max": 80},
+//                "premovement": 0 | {"dist": "uniform", "min": 10, "max": 100} | ...,
+//                "exit_choice": "quickest" | "nearest" | "<exit id>"},
+//               {"positions": [[x, y], ...], ...}],
+//    "doors": [{"exit": "e1", "close_s": 60}, {"exit": "e1", "open_s": 90}],
+//    "crowd": {"dt": 0.05, "agent_radius_m": 0.2, "threads": 2},
+// Exactly one of "scene", "map", "floorplan" or "ground": "plane" is required ("ground": "plane" may accompany a map).
 #pragma once
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -44,6 +53,7 @@
 #include <vector>
 
 #include "bsvr/core/Result.h"
+#include "bsvr/crowd/Crowd.h"
 #include "bsvr/hazards/Fire.h"
 #include "bsvr/hazards/GroundMotion.h"
 #include "bsvr/hazards/Smoke.h"
@@ -89,6 +99,27 @@ struct RoomSpec {
   std::vector<std::string> openingTargets;  // per opening: the room name or "outside" (resolved on parse)
 };
 
+// A group of simulated people: `count` placed at random (from the seed) in `area`, or one per
+// explicit position.
+struct AgentGroupSpec {
+  std::size_t count = 0;
+  std::vector<glm::dvec2> area;
+  std::vector<glm::dvec2> positions;
+  int level = 0;
+  crowd::Distribution speed = crowd::Distribution::weidmann();
+  crowd::Distribution premovement = crowd::Distribution::fixed(0.0);
+  crowd::ExitChoice exitChoice = crowd::ExitChoice::Quickest;
+  std::string exitId;  // exit_choice naming an exit
+  std::string idPrefix;
+};
+
+// A door (an exit of the floor plan) closing or opening at a time.
+struct DoorEvent {
+  std::string exitId;
+  double timeS = 0.0;
+  bool close = true;
+};
+
 struct Scenario {
   std::filesystem::path path;
   std::optional<std::filesystem::path> scene;  // scene.json
@@ -104,6 +135,13 @@ struct Scenario {
   hazards::SmokeOptions smoke;           // "smoke": {"heat_loss_fraction", "ambient_c", "visibility_c"}
   std::vector<EarthquakeSpec> earthquakes;
   std::vector<hazards::FireDesc> fires;
+  // People (engine/crowd) on a floor plan.
+  std::optional<std::filesystem::path> floorplan;  // floorplan.json or a grid YAML
+  std::vector<AgentGroupSpec> agents;
+  std::vector<DoorEvent> doors;
+  double crowdDtS = 0.05;
+  double agentRadiusM = 0.2;
+  int crowdThreads = 2;
 };
 
 core::Result<Scenario> readScenario(const std::filesystem::path& path);

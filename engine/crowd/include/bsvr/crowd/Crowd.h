@@ -1,0 +1,223 @@
+// engine/crowd: the pedestrian simulation on a FloorField — operational, tactical and strategic level.
+// Operational model: the collision-free speed model of Tordeux, Chraibi & Seyfried (2016, "Collision-
+// free speed model for pedestrian dynamics", Traffic and Granular Flow '15, arXiv:1512.05597): each
+// agent moves at V(s) = min(v0, max(0, (s - l)/T)) along a direction e built from its floor-field
+// direction plus exponential repulsions a*exp((l - d)/D) from neighbours and walls, where s is the
+// distance to the nearest agent ahead within its corridor and l = 2 * radius. Published values:
+// T = 1 s, a = 5, D = 0.1 m (walls a_w = 5, D_w = 0.02 m). First order, so no overlap between agents
+// in front and no oscillations; walls are a hard constraint on top: a move that would bring an agent
+// closer than its radius to a wall (by the wall-distance field, with a half-cell safety margin) is
+// projected back along the field's gradient, slid along the wall, or refused.
+// Each step reads only the previous state (positions in a spatial hash), so the parallel step gives
+// bit-identical results whatever the thread count; every random draw comes from the seed and the
+// agent's index. Strategic level: exit choice nearest (by path), quickest (path time plus the queue
+// ahead at the exit over its capacity 1.3 persons/(m s) times its width, re-evaluated every second
+// with hysteresis) or a fixed exit; closing an exit re-routes everyone heading there. Local density
+// is the count of agents in the fixed 1 m x 1 m cell (grid aligned to the level's raster) an agent
+// stands in, per m².
+#pragma once
+#include <glm/vec2.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "bsvr/core/Result.h"
+#include "bsvr/crowd/FloorField.h"
+
+namespace bsvr::crowd {
+
+// A random quantity (seconds or m/s). Fixed: value. Uniform: [min, max]. Normal: mean, sd, clamped
+// to [min, max]. LogNormal: mean and sd of the (linear-space) distribution itself, i.e. sigma² =
+// ln(1 + sd²/mean²), mu = ln(mean) - sigma²/2, clamped to [min, max]. RimeaAge: an age drawn uniformly in
+// [min, max] years, then a speed uniformly between Weidmann's lower and upper curve at that age
+// (the table of RiMEA 3.0 test 7; see rimeaAgeSpeedRange()).
+struct Distribution {
+  enum class Kind { Fixed, Uniform, Normal, LogNormal, RimeaAge };
+  Kind kind = Kind::Fixed;
+  double value = 0.0;
+  double mean = 0.0, sd = 0.0;
+  double min = 0.0, max = 1e9;
+
+  static Distribution fixed(double v) { return {Kind::Fixed, v, v, 0.0, v, v}; }
+  static Distribution uniform(double lo, double hi) { return {Kind::Uniform, 0.0, 0.0, 0.0, lo, hi}; }
+  static Distribution normal(double mean, double sd, double lo, double hi) {
+    return {Kind::Normal, 0.0, mean, sd, lo, hi};
+  }
+  static Distribution logNormal(double mean, double sd, double lo = 0.0, double hi = 1e9) {
+    return {Kind::LogNormal, 0.0, mean, sd, lo, hi};
+  }
+  static Distribution weidmann() { return normal(1.34, 0.26, 0.5, 2.2); }  // Weidmann 1993
+  static Distribution rimeaAge(double ageMin = 20, double ageMax = 80) {
+    return {Kind::RimeaAge, 0.0, 0.0, 0.0, ageMin, ageMax};
+  }
+};
+// Weidmann's walking speed band (m/s) at an age in years, as tabulated for RiMEA 3.0 test 7.
+struct SpeedRange {
+  double min = 0.0, max = 0.0;
+};
+SpeedRange rimeaAgeSpeedRange(double ageYears);
+// One draw from a distribution with a given stream (seed, stream) — reproducible and order-free.
+double sampleDistribution(const Distribution& d, std::uint64_t seed, std::uint64_t stream);
+
+enum class ExitChoice { Nearest, Quickest, Fixed };
+enum class AgentState { Waiting, Moving, Evacuated, Trapped };
+
+struct AgentDesc {
+  std::string id;
+  glm::dvec2 position{0.0};
+  int level = 0;  // level id
+  Distribution speed = Distribution::fixed(1.34);      // desired (free) speed, m/s
+  Distribution premovement = Distribution::fixed(0.0); // seconds before moving
+  ExitChoice exitChoice = ExitChoice::Quickest;
+  std::string exitId;  // for ExitChoice::Fixed
+  int group = -1;      // agents of one group (>= 0) share exit decisions with the lowest index
+};
+
+enum class Model { CollisionFreeSpeed };
+
+struct CrowdOptions {
+  double dt = 0.05;  // s, at most 0.05
+  Model model = Model::CollisionFreeSpeed;
+  double agentRadius = 0.2;  // m
+  double timeGap = 1.0;      // T, s
+  double repulsion = 5.0;    // a
+  double repulsionRange = 0.1;  // D, m
+  double wallRepulsion = 5.0;   // a_w
+  double wallRange = 0.02;      // D_w, m
+  int threads = 2;
+  std::uint64_t seed = 1;
+  double reconsiderInterval = 1.0;  // s, quickest-exit re-evaluation
+  double exitCapacity = 1.3;        // persons/(m s) used for the expected queueing time
+};
+
+// Scripted overrides of the agent's target (issue 7's go_to, wait, follow, set_speed).
+struct TargetOverride {
+  enum class Kind { None, GoTo, Wait, Follow };
+  Kind kind = Kind::None;
+  glm::dvec2 point{0.0};  // GoTo
+  int followAgent = -1;   // Follow: agent index
+  double untilTime = -1;  // Wait: until this simulation time (< 0: until cleared)
+};
+
+struct ExitEvent {
+  int agent = -1;
+  double time = 0.0;
+  int exit = -1;  // exit index
+};
+struct LineCrossing {
+  int agent = -1;
+  double time = 0.0;
+  int direction = 0;  // +1 crossing to the left of a->b, -1 to the right
+};
+
+struct Agent {
+  std::string id;
+  int level = 0;  // level id
+  glm::dvec2 position{0.0};
+  glm::dvec2 velocity{0.0};
+  double desiredSpeed = 1.34;
+  double premovement = 0.0;
+  double speedFactor = 1.0;  // hazard coupling (smoke), 1 = unaffected
+  AgentState state = AgentState::Waiting;
+  ExitChoice exitChoice = ExitChoice::Quickest;
+  int targetExit = -1;
+  int group = -1;
+  double pathLength = 0.0;
+  double movementStart = -1.0;  // s, when it started moving
+  double exitTime = -1.0;       // s
+  int exitUsed = -1;
+  double timeAboveDensity = 0.0;  // s spent where the local density exceeds 3.5 persons/m²
+  TargetOverride override_;
+};
+
+struct CrowdStats {
+  double maxDensity = 0.0;          // persons/m², the highest 1 m² cell count seen
+  double timeAboveDensity = 0.0;    // s during which some cell exceeded 3.5 persons/m²
+  std::size_t waiting = 0, moving = 0, evacuated = 0, trapped = 0;
+};
+
+class Crowd {
+ public:
+  static core::Result<Crowd> create(std::shared_ptr<const FloorField> field, const CrowdOptions& options = {});
+  static core::Result<Crowd> create(const FloorPlan& plan, const CrowdOptions& options = {},
+                                    const FloorFieldOptions& fieldOptions = {});
+  Crowd(Crowd&&) noexcept;
+  Crowd& operator=(Crowd&&) noexcept;
+  ~Crowd();
+
+  // Adds the valid agents; fails naming every agent (id, level, position) placed in a wall, outside
+  // the walkable area, on an unknown level, with an unknown fixed exit, or with a bad distribution.
+  // Agents without any reachable exit are added as Trapped and listed by trappedReport().
+  core::Status addAgents(const std::vector<AgentDesc>& agents);
+
+  void step();
+  // Steps until every agent is evacuated or trapped, or maxTime; returns the simulation time.
+  double run(double maxTime);
+
+  double time() const { return m_time; }
+  const CrowdOptions& options() const { return m_options; }
+  const FloorField& field() const { return *m_field; }
+  std::size_t agentCount() const { return m_agents.size(); }
+  const Agent& agent(std::size_t index) const { return m_agents[index]; }
+  const std::vector<Agent>& agents() const { return m_agents; }
+  int agentIndex(std::string_view id) const;  // -1 when absent
+  bool done() const;                          // nobody waiting or moving
+
+  // Door closing/opening: agents heading to a closed exit re-route; a closed exit no longer
+  // evacuates. False for an unknown id.
+  bool closeExit(std::string_view exitId);
+  bool openExit(std::string_view exitId);
+  bool exitOpen(int exitIndex) const { return m_exitOpen[exitIndex]; }
+
+  // Hooks. setSpeedFactor scales one agent's desired speed (e.g. walking speed in smoke);
+  // speedFactorFunction, when set, is called once per moving agent per step (serially, before the
+  // parallel update) and its result replaces the agent's factor.
+  void setSpeedFactor(std::size_t agent, double factor);
+  void setSpeedFactorFunction(std::function<double(const Agent&, double time)> fn);
+  void setDesiredSpeed(std::size_t agent, double speed);
+  // Fails for a GoTo point outside the walkable area or a Follow of an unknown agent.
+  core::Status setOverride(std::size_t agent, const TargetOverride& target);
+  void clearOverride(std::size_t agent);
+  void startMovement(std::size_t agent);  // ends pre-movement now (alerted)
+
+  const std::vector<ExitEvent>& exitEvents() const { return m_exitEvents; }
+  // Crossings of the plan's measurement lines, by line id.
+  const std::vector<LineCrossing>& lineCrossings(std::string_view lineId) const;
+  std::vector<std::string> lineIds() const;
+  double localDensity(std::size_t agent) const;  // persons/m² of the agent's 1 m² cell, last step
+  const CrowdStats& stats() const { return m_stats; }
+  std::string trappedReport() const;  // ids of agents with no reachable exit, empty when none
+
+ private:
+  Crowd() = default;
+  struct Impl;
+  void chooseExits(bool force);
+  void rebuildHash();
+  void updateDensity();
+
+  std::shared_ptr<const FloorField> m_field;
+  CrowdOptions m_options;
+  std::vector<Agent> m_agents;
+  std::vector<bool> m_exitOpen;
+  std::vector<ExitEvent> m_exitEvents;
+  struct LineData {
+    MeasurementLine line;
+    int level = 0;
+    std::vector<LineCrossing> crossings;
+  };
+  std::vector<LineData> m_lines;
+  std::vector<double> m_density;
+  CrowdStats m_stats;
+  std::function<double(const Agent&, double)> m_speedFactorFn;
+  std::unique_ptr<Impl> m_impl;
+  double m_time = 0.0;
+  double m_nextReconsider = 0.0;
+  std::uint64_t m_stepCount = 0;
+};
+
+}  // namespace bsvr::crowd

@@ -1,0 +1,67 @@
+// scripting: the sandbox every script (agent behaviour or scenario timeline) runs in. Owns one Lua 5.4 state
+// with only the safe standard libraries (base without load/loadfile/dofile, string without dump, table, math,
+// utf8, coroutine; no io, os, package/require, debug: touching them is an error naming file:line), a
+// per-call instruction budget (a count hook), a memory cap (a counting allocator), and math.random replaced by
+// a seeded xoshiro256** generator so runs repeat. Every error (syntax, runtime, budget, memory) comes back as
+// a ScriptError / core::Status; nothing throws and no longjmp crosses a C++ frame with live destructors.
+// No Lua type appears here: the state lives behind the pimpl.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "bsvr/core/Result.h"
+
+namespace bsvr::scripting {
+
+using AgentId = std::int64_t;
+
+struct SandboxOptions {
+  // Lua VM instructions one call (a hook, a timeline callback, the script's top level) may run.
+  std::uint64_t instructionBudget = 2'000'000;
+  // Bytes the whole Lua state may hold (all agents of a shared behaviour together).
+  std::size_t memoryLimitBytes = 64u << 20;
+  // Scenario seed; each generator is seeded from (seed, script name, agent id) so results do not depend on
+  // the order in which agents are run.
+  std::uint64_t seed = 0;
+};
+
+// What went wrong in a script, with where. `line` is 0 when Lua knows none; `agent` is set for agent calls.
+struct ScriptError {
+  std::string file;
+  int line = 0;
+  std::optional<AgentId> agent;
+  std::string message;  // full text: "<function>(): <file>:<line>: agent <id>: <what>"
+};
+
+// A bare sandbox: load and run a chunk. Behaviour and Timeline build on it; it is public so tools and tests can
+// check what a script may do.
+class Sandbox {
+ public:
+  struct Impl;
+
+  // Creates the state; fails only when the allocator cannot give the base libraries their memory.
+  static core::Result<std::unique_ptr<Sandbox>> create(const SandboxOptions& options = {});
+  ~Sandbox();
+  Sandbox(const Sandbox&) = delete;
+  Sandbox& operator=(const Sandbox&) = delete;
+
+  // Compiles and runs a chunk at top level; `chunkName` is what errors call the file (e.g. its path).
+  core::Status runFile(const std::string& path);
+  core::Status runSource(const std::string& chunkName, const std::string& source);
+  // The error of the last failed run (empty when none).
+  const std::optional<ScriptError>& lastError() const;
+
+  std::size_t memoryUsed() const;
+  const SandboxOptions& options() const;
+
+  Impl& impl() { return *m_impl; }
+
+ private:
+  explicit Sandbox(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> m_impl;
+};
+
+}  // namespace bsvr::scripting
