@@ -389,8 +389,9 @@ TEST(Simulation, PeopleWalkTheFloorPlanAndLeave) {
   EXPECT_NE(wall.message().find("a0_0"), std::string::npos) << wall.message();
 }
 
-// Smoke slows people down (Frantzich & Nilsson: 1 - 0.081 K): the same people take longer to leave a
-// hall whose smoke layer has come down below head height, and spend time in untenable conditions.
+// Smoke slows people down (Frantzich & Nilsson: 1 - 0.081 K): the same people walk out more slowly
+// through a hall whose smoke layer has come down below head height, and spend time in untenable
+// conditions; seeing the fire or the smoke is a cue that ends their pre-movement.
 TEST(Simulation, SmokeSlowsPeopleDown) {
   const fs::path dir = test::scratchDir();
   writeHall(dir);
@@ -408,10 +409,111 @@ TEST(Simulation, SmokeSlowsPeopleDown) {
   ASSERT_FALSE(a["evacuation"]["evacuation_time_s"].is_null());
   ASSERT_FALSE(b["evacuation"]["evacuation_time_s"].is_null());
   EXPECT_LT(b["rooms"][0]["min_layer_height_m"].get<double>(), 1.6) << "the layer reaches below head height";
-  EXPECT_GT(b["evacuation"]["evacuation_time_s"].get<double>(), a["evacuation"]["evacuation_time_s"].get<double>() + 1.0);
+  // Seeing the fire and the smoke makes them leave before their 200 s pre-movement is over, and they
+  // walk slower than in clear air.
+  auto walking = [](const json& summary) {
+    double total = 0.0;
+    for (const auto& p : summary["agents"]) total += p["exit_time_s"].get<double>() - p["movement_start_s"].get<double>();
+    return total / static_cast<double>(summary["agents"].size());
+  };
+  for (const auto& p : b["agents"]) EXPECT_LT(p["movement_start_s"].get<double>(), 200.0) << p["id"];
+  EXPECT_GT(walking(b), 1.05 * walking(a));
   double untenable = 0.0;
   for (const auto& p : b["agents"]) untenable += p["untenable_s"].get<double>();
   EXPECT_GT(untenable, 0.0);
+}
+}  // namespace
+}  // namespace bsvr
+
+namespace bsvr {
+namespace {
+// Behaviour scripts and a timeline driving the run: the shipped office worker finishes a task of
+// 30-90 s after the siren, then leaves; a timeline starts the earthquake and sounds the siren; a
+// script that loops forever is cut off by its budget and its people fall back to evacuating.
+TEST(Simulation, ScriptsDriveThePeopleAndTheDrill) {
+  const fs::path dir = test::scratchDir();
+  writeHall(dir);
+  std::ofstream(dir / "timeline.lua") << R"(
+at(2, function() start_earthquake("main") end)
+at(5, function() siren("s1", true); log("siren on") end)
+every(20, function() log(string.format("%d inside", agents_inside())) end)
+)";
+  std::ofstream(dir / "loop.lua") << "function on_start(agent) end\nfunction on_tick(agent, dt)\n  while true do end\nend\n";
+  const fs::path worker = test::sourceDir() / "assets/scripts/office_worker.lua";
+  auto s = run(R"({"version":1,"floorplan":"hall.json","ground":"plane","duration_s":200,"seed":5,"timeline":"timeline.lua",
+      "hazards":[{"type":"earthquake","synthetic":{"kind":"sine","amplitude_g":0.2,"frequency_hz":2,"duration_s":4},"start_s":1000}],
+      "agents":[{"count":8,"area":[[1,1],[9,1],[9,9],[1,9]],"behaviour":")" + worker.string() + R"(","id_prefix":"worker"},
+                {"count":3,"area":[[11,1],[19,1],[19,9],[11,9]],"behaviour":"loop.lua","id_prefix":"broken"}]})",
+               dir);
+  ASSERT_TRUE(s.ok()) << s.message();
+  const json j = json::parse(readText(dir / "run/summary.json"));
+  // The earthquake was started by the timeline at 2 s.
+  EXPECT_NEAR(j["ground"]["start_s"].get<double>(), 2.0, 0.06);
+  int workers = 0;
+  for (const auto& a : j["agents"]) {
+    const std::string id = a["id"].get<std::string>();
+    ASSERT_FALSE(a["exit_time_s"].is_null()) << id << " never left";
+    if (id.rfind("worker", 0) == 0) {
+      ++workers;
+      // Siren at 5 s (delivered at the next crowd step), then a task of 30-90 s.
+      EXPECT_GE(a["movement_start_s"].get<double>(), 5.0 + 30.0 - 0.1) << id;
+      EXPECT_LE(a["movement_start_s"].get<double>(), 5.0 + 90.0 + 0.2) << id;
+    } else {
+      EXPECT_LT(a["movement_start_s"].get<double>(), 1.0) << id << " fell back to evacuating at once";
+    }
+  }
+  EXPECT_EQ(workers, 8);
+  ASSERT_TRUE(j.contains("script_errors"));
+  EXPECT_EQ(j["script_errors"].size(), 3u);
+  const std::string err = j["script_errors"][0].get<std::string>();
+  EXPECT_NE(err.find("loop.lua:3"), std::string::npos) << err;
+  EXPECT_NE(err.find("agent"), std::string::npos) << err;
+  bool sirenLogged = false;
+  for (const auto& l : j["timeline_log"]) sirenLogged |= l["text"] == "siren on";
+  EXPECT_TRUE(sirenLogged);
+  // A timeline with a syntax error is refused before the run, naming the file and line.
+  std::ofstream(dir / "bad.lua") << "at(1, function() log('x') end\n";
+  auto bad = run(R"({"version":1,"floorplan":"hall.json","timeline":"bad.lua","agents":[{"positions":[[2,5]]}]})", dir, "bad");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("bad.lua"), std::string::npos) << bad.message();
+}
+}  // namespace
+}  // namespace bsvr
+
+namespace bsvr {
+namespace {
+// Devices through scenario.json: people waiting for the alarm start 2 s after they hear the siren
+// (which sounds from 10 s), and a lit exit sign pointing east is noticed by about 77 % of those who
+// can read it, who then leave by the east door although the west one is nearer.
+TEST(Simulation, SirensAlertAndSignsRedirect) {
+  const fs::path dir = test::scratchDir();
+  writeHall(dir);
+  auto s = run(R"({"version":1,"floorplan":"hall.json","duration_s":90,"seed":11,
+      "agents":[{"count":40,"area":[[1,1],[6,1],[6,9],[1,9]],"premovement":"alarm"}],
+      "devices":{"sirens":[{"id":"s1","position":[10,5,2.5],"level_at_1m_db":95,"schedule":[[10,1000]]}],
+                 "signs":[{"id":"g1","position":[8,5,2],"facing_deg":180,"height_m":0.15,"exit":"east","lit":true}],
+                 "alarm_premovement":2}})",
+               dir);
+  ASSERT_TRUE(s.ok()) << s.message();
+  const json j = json::parse(readText(dir / "run/summary.json"));
+  ASSERT_EQ(j["agents"].size(), 40u);
+  for (const auto& a : j["agents"]) {
+    ASSERT_FALSE(a["alerted_s"].is_null()) << a["id"];
+    EXPECT_GE(a["alerted_s"].get<double>(), 10.0 - 1e-9);
+    EXPECT_NEAR(a["movement_start_s"].get<double>(), a["alerted_s"].get<double>() + 2.0, 0.11) << a["id"];
+  }
+  const int east = j["evacuation"]["per_exit"].value("east", 0);
+  // Binomial(40, 0.77): mean 30.8, sd 2.7; 3 sd either way.
+  EXPECT_GE(east, 22);
+  EXPECT_LE(east, 39);
+  EXPECT_GT(j["devices"]["events"]["alarm_heard"].get<int>(), 0);
+  EXPECT_NEAR(j["devices"]["first_alarm_heard_s"]["s1"].get<double>(), 10.0, 0.06);
+  // Bad input: a sign pointing to an unknown exit.
+  auto bad = run(R"({"version":1,"floorplan":"hall.json","agents":[{"positions":[[2,5]]}],
+      "devices":{"signs":[{"id":"g1","position":[8,5,2],"facing_deg":180,"exit":"roof"}]}})",
+                 dir, "bad");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("roof"), std::string::npos) << bad.message();
 }
 }  // namespace
 }  // namespace bsvr

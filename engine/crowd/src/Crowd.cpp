@@ -316,6 +316,16 @@ void Crowd::startMovement(std::size_t agent) {
   if (a.state == AgentState::Waiting) a.premovement = std::min(a.premovement, m_time);
 }
 
+bool Crowd::assignExit(std::size_t agent, int exitIndex) {
+  BSVR_ASSERT(agent < m_agents.size(), "agent index out of range");
+  if (exitIndex < 0 || exitIndex >= m_field->exitCount() || !m_exitOpen[exitIndex]) return false;
+  Agent& a = m_agents[agent];
+  if (!std::isfinite(m_field->distance(a.level, a.position, exitIndex))) return false;
+  a.exitChoice = ExitChoice::Fixed;
+  a.targetExit = exitIndex;
+  return true;
+}
+
 const std::vector<LineCrossing>& Crowd::lineCrossings(std::string_view lineId) const {
   static const std::vector<LineCrossing> kNone;
   for (const auto& l : m_lines)

@@ -64,6 +64,13 @@ core::Result<HazardField> HazardField::create(FireModel fires, SmokeModel smoke,
   return h;
 }
 
+core::Status HazardField::addFire(const FireDesc& fire) {
+  if (locate(fire.position) < 0)
+    return core::fail("hazards::HazardField::addFire(): fire '{}' at ({}, {}, {}) is in no room", fire.id, fire.position.x,
+                      fire.position.y, fire.position.z);
+  return m_fires.addFire(fire);
+}
+
 void HazardField::step(double dt) {
   const double t0 = m_smoke.time();
   const double tMid = t0 + 0.5 * dt;

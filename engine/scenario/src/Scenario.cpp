@@ -466,7 +466,7 @@ bool parsePoints(Fields& f, const std::string& key, std::vector<glm::dvec2>& out
   return true;
 }
 
-bool parseAgents(Fields& f, const json& list, std::vector<AgentGroupSpec>& groups) {
+bool parseAgents(Fields& f, const json& list, std::vector<AgentGroupSpec>& groups, const fs::path& baseDir) {
   if (!list.is_array()) return f.fail("agents", "expected a list");
   for (std::size_t i = 0; i < list.size(); ++i) {
     Fields g{list[i], "agents[" + std::to_string(i) + "]", f.error, {}};
@@ -484,12 +484,27 @@ bool parseAgents(Fields& f, const json& list, std::vector<AgentGroupSpec>& group
     g.number("level", level);
     a.level = static_cast<int>(level);
     g.string("id_prefix", a.idPrefix);
-    if (!parseDistribution(g, "speed", a.speed) || !parseDistribution(g, "premovement", a.premovement)) return false;
+    if (list[i].contains("premovement") && list[i]["premovement"].is_string()) {
+      std::string p;
+      g.string("premovement", p);
+      if (p != "alarm") return g.fail("premovement", "a number, a distribution or \"alarm\" (wait for a siren)");
+      a.premovement = crowd::Distribution::fixed(1e9);
+    } else if (!parseDistribution(g, "premovement", a.premovement)) {
+      return false;
+    }
+    if (!parseDistribution(g, "speed", a.speed)) return false;
     std::string choice = "quickest";
     g.string("exit_choice", choice);
     if (choice == "quickest") a.exitChoice = crowd::ExitChoice::Quickest;
     else if (choice == "nearest") a.exitChoice = crowd::ExitChoice::Nearest;
     else a.exitChoice = crowd::ExitChoice::Fixed, a.exitId = choice;
+    std::string behaviour;
+    if (!g.string("behaviour", behaviour)) return false;
+    if (!behaviour.empty()) {
+      a.behaviour = fs::path(behaviour).is_absolute() ? fs::path(behaviour) : (baseDir / behaviour).lexically_normal();
+      std::error_code ec;
+      if (!fs::is_regular_file(*a.behaviour, ec)) return g.fail("behaviour", "no such file: " + a.behaviour->string());
+    }
     if (!g.done()) return false;
     groups.push_back(std::move(a));
   }
@@ -626,9 +641,80 @@ core::Result<Scenario> parseScenario(const std::string& text, const fs::path& pa
   }
   if (s.earthquakes.size() > 1) return (f.fail("hazards", "at most one earthquake per scenario"), failed());
   if (const json* agents = f.get("agents")) {
-    if (!parseAgents(f, *agents, s.agents)) return failed();
+    if (!parseAgents(f, *agents, s.agents, baseDir)) return failed();
     if (!s.agents.empty() && !s.floorplan)
       return (f.fail("agents", "people need a \"floorplan\" to walk on (a floorplan.json or a grid YAML)"), failed());
+  }
+  std::string timeline;
+  if (!f.string("timeline", timeline)) return failed();
+  if (!timeline.empty()) {
+    std::error_code tec;
+    s.timeline = resolve(timeline);
+    if (!fs::is_regular_file(*s.timeline, tec)) return (f.fail("timeline", "no such file: " + s.timeline->string()), failed());
+  }
+  if (const json* dev = f.get("devices")) {
+    if (!dev->is_object()) return (f.fail("devices", "expected an object"), failed());
+    Fields g{*dev, "devices", error, {}};
+    g.number("ambient_db", s.devices.ambientDb);
+    g.number("margin_db", s.devices.marginDb);
+    g.number("wall_loss_db", s.devices.wallLossDb);
+    g.number("told_radius_m", s.devices.toldRadius);
+    if (!parseDistribution(g, "alarm_premovement", s.devices.alarmPremovement)) return failed();
+    if (const json* list = g.get("sirens")) {
+      if (!list->is_array()) return (g.fail("sirens", "expected a list"), failed());
+      for (std::size_t k = 0; k < list->size(); ++k) {
+        Fields h{(*list)[k], "devices.sirens[" + std::to_string(k) + "]", error, {}};
+        crowd::Siren siren;
+        std::vector<double> p;
+        double level = 0;
+        h.string("id", siren.id, true);
+        h.number("level", level);
+        siren.level = static_cast<int>(level);
+        if (!h.vec("position", 3, p, true)) return failed();
+        siren.position = {p[0], p[1], p[2]};
+        h.number("level_at_1m_db", siren.levelAt1mDb);
+        siren.schedule.clear();
+        if (const json* sch = h.get("schedule")) {
+          if (!sch->is_array()) return (h.fail("schedule", "expected [[on_s, off_s], ...]"), failed());
+          for (const auto& iv : *sch) {
+            if (!iv.is_array() || iv.size() != 2 || !iv[0].is_number() || !iv[1].is_number())
+              return (h.fail("schedule", "expected [[on_s, off_s], ...]"), failed());
+            siren.schedule.push_back({iv[0].get<double>(), iv[1].get<double>()});
+          }
+        }
+        if (!h.done()) return failed();
+        s.sirens.push_back(siren);
+      }
+    }
+    if (const json* list = g.get("signs")) {
+      if (!list->is_array()) return (g.fail("signs", "expected a list"), failed());
+      for (std::size_t k = 0; k < list->size(); ++k) {
+        Fields h{(*list)[k], "devices.signs[" + std::to_string(k) + "]", error, {}};
+        crowd::Signboard sign;
+        std::vector<double> p;
+        double level = 0, facing = 0, arrow = 0;
+        h.string("id", sign.id, true);
+        h.number("level", level);
+        sign.level = static_cast<int>(level);
+        if (!h.vec("position", 3, p, true)) return failed();
+        sign.position = {p[0], p[1], p[2]};
+        if (!h.number("facing_deg", facing, true)) return failed();
+        sign.facing = crowd::facingFromYaw(facing * 3.14159265358979323846 / 180.0);
+        h.number("height_m", sign.height);
+        h.string("exit", sign.exitId, true);
+        if (h.has("arrow_deg")) {
+          h.number("arrow_deg", arrow);
+          sign.arrow = crowd::facingFromYaw(arrow * 3.14159265358979323846 / 180.0);
+        }
+        h.boolean("lit", sign.lit);
+        std::optional<double> pd;
+        h.optNumber("detection_probability", pd);
+        sign.detectionProbability = pd;
+        if (!h.done()) return failed();
+        s.signs.push_back(sign);
+      }
+    }
+    if (!g.done()) return failed();
   }
   if (const json* doors = f.get("doors")) {
     if (!doors->is_array()) return (f.fail("doors", "expected a list"), failed());

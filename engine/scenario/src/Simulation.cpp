@@ -23,6 +23,7 @@
 #include "bsvr/physics/World.h"
 #include "bsvr/scene/Scene.h"
 #include "bsvr/scene/TargetModel.h"
+#include "Scripts.h"
 
 namespace bsvr::scenario {
 namespace fs = std::filesystem;
@@ -441,6 +442,7 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
 
   // --- people ---
   std::optional<crowd::Crowd> people;
+  std::vector<int> groupOf;  // agent index -> its group in sc.agents
   std::vector<double> untenableS;
   if (!sc.agents.empty()) {
     auto plan = crowd::readFloorPlan(*sc.floorplan);
@@ -474,6 +476,7 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
     };
     std::vector<crowd::AgentDesc> descs;
     for (std::size_t g = 0; g < sc.agents.size(); ++g) {
+      const std::size_t firstOfGroup = descs.size();
       const AgentGroupSpec& a = sc.agents[g];
       auto desc = [&](const glm::dvec2& p) {
         crowd::AgentDesc d;
@@ -481,7 +484,9 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
         d.position = p;
         d.level = a.level;
         d.speed = a.speed;
-        d.premovement = a.premovement;
+        // A behaviour decides when its person starts moving (go_to, follow, evacuate).
+        // (1e5 s: below the devices' "waiting for an alarm" mark, so sirens only send them events.)
+        d.premovement = a.behaviour ? crowd::Distribution::fixed(1e5) : a.premovement;
         d.exitChoice = a.exitChoice;
         d.exitId = a.exitId;
         return d;
@@ -490,6 +495,7 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
         descs.push_back(desc(p));
         remember(a.level, p);
       }
+      groupOf.resize(descs.size(), static_cast<int>(g));
       if (a.count == 0) continue;
       glm::dvec2 lo = a.area[0], hi = a.area[0];
       for (const glm::dvec2& p : a.area) lo = glm::min(lo, p), hi = glm::max(hi, p);
@@ -510,6 +516,8 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
         return core::fail("{}: {}: agents[{}]: placed only {} of {} people in the area (too small, or not walkable on "
                           "level {})",
                           kFn, sc.path.string(), g, n, a.count, a.level);
+      groupOf.resize(descs.size(), static_cast<int>(g));
+      (void)firstOfGroup;
     }
     if (core::Status st = c.addAgents(descs); !st) return core::fail("{}: {}: agents: {}", kFn, sc.path.string(), st.message());
     if (!c.trappedReport().empty()) summary.warnings.push_back("people with no reachable exit: " + c.trappedReport());
@@ -527,6 +535,105 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
       });
     }
   }
+  // --- scripts: behaviours per group, the timeline ---
+  ScriptWorld scriptWorld;
+  scriptWorld.crowd = people ? &*people : nullptr;
+  scriptWorld.hazards = field ? &*field : nullptr;
+  scriptWorld.seed = sc.seed;
+  scripting::SandboxOptions sandbox;
+  sandbox.seed = sc.seed;
+  std::map<std::string, std::unique_ptr<scripting::Behaviour>> behaviours;
+  std::vector<scripting::Behaviour*> behaviourOf;
+  std::vector<std::unique_ptr<CrowdAgentApi>> apis;
+  std::vector<bool> scriptFailed, smokeSeen, fireSeen;
+  std::vector<std::string> scriptErrors;
+  if (people) {
+    behaviourOf.assign(people->agentCount(), nullptr);
+    scriptFailed.assign(people->agentCount(), false);
+    smokeSeen.assign(people->agentCount(), false);
+    fireSeen.assign(people->agentCount(), false);
+    for (std::size_t k = 0; k < people->agentCount(); ++k) {
+      const AgentGroupSpec& g = sc.agents[static_cast<std::size_t>(groupOf[k])];
+      if (!g.behaviour) continue;
+      auto it = behaviours.find(g.behaviour->string());
+      if (it == behaviours.end()) {
+        auto b = scripting::Behaviour::load(g.behaviour->string(), sandbox);
+        if (!b) return core::fail("{}: {}: agents: {}", kFn, sc.path.string(), b.message());
+        it = behaviours.emplace(g.behaviour->string(), std::move(*b)).first;
+      }
+      behaviourOf[k] = it->second.get();
+    }
+    apis.reserve(people->agentCount());
+    for (std::size_t k = 0; k < people->agentCount(); ++k) apis.push_back(std::make_unique<CrowdAgentApi>(scriptWorld, k));
+  }
+  // A script error takes that person back to the default behaviour (evacuating); the run goes on.
+  auto fallBack = [&](std::size_t k, const core::Status& st) {
+    if (st || scriptFailed[k]) return;
+    scriptFailed[k] = true;
+    scriptErrors.push_back(st.message());
+    people->clearOverride(k);
+    people->startMovement(k);
+  };
+  scriptWorld.deliver = [&](std::size_t k, const scripting::Event& e) {
+    if (!people || k >= people->agentCount()) return;
+    if (behaviourOf[k] && !scriptFailed[k]) {
+      fallBack(k, behaviourOf[k]->event(*apis[k], e));
+    } else if (e.type == "told" || e.type == "smoke" || e.type == "fire_seen") {
+      people->startMovement(k);  // told by someone, or seeing smoke or fire: leave now
+    }
+  };
+  if (people)
+    for (std::size_t k = 0; k < people->agentCount(); ++k)
+      if (behaviourOf[k]) fallBack(k, behaviourOf[k]->start(*apis[k]));
+  auto startQuake = [&](const std::string& name) -> core::Status {
+    if (sc.earthquakes.empty()) return core::fail("start_earthquake('{}'): the scenario has no earthquake", name);
+    const double now = static_cast<double>(world->stepCount()) * sc.timeStepS;
+    if (quake && quake->startTime() <= now) return core::fail("start_earthquake('{}'): already started", name);
+    hazards::GroundMotionOptions o = sc.earthquakes[0].options;
+    o.start_s = now;
+    auto gm = hazards::GroundMotion::create(sc.earthquakes[0].components, o);
+    if (!gm) return gm.error();
+    quake = std::move(*gm);
+    const hazards::GroundMotion* q = &*quake;
+    world->setGroundMotion([q](double t) {
+      const hazards::GroundState st = q->at(t);
+      return physics::GroundState{st.displacement, st.velocity};
+    });
+    return {};
+  };
+  // Sirens and signs (engine/crowd's DeviceSet), with the smoke's extinction along sight lines.
+  std::optional<crowd::DeviceSet> devices;
+  if (people && (!sc.sirens.empty() || !sc.signs.empty())) {
+    crowd::DeviceOptions o = sc.devices;
+    o.seed = sc.seed;
+    auto ds = crowd::DeviceSet::create(sc.sirens, sc.signs, people->field(), o);
+    if (!ds) return core::fail("{}: {}: devices: {}", kFn, sc.path.string(), ds.message());
+    devices = std::move(*ds);
+    scriptWorld.deviceOptions = o;
+  } else if (!sc.sirens.empty() || !sc.signs.empty()) {
+    return core::fail("{}: {}: devices: sirens and signs need people (\"agents\" on a \"floorplan\")", kFn, sc.path.string());
+  }
+  if (field) {
+    const hazards::HazardField* hf = &*field;
+    const double eye = sc.devices.eyeHeight;
+    scriptWorld.extinction = [hf, eye](int, const glm::dvec2& p, double t) {
+      const hazards::PointConditions pc = hf->at(glm::dvec3(p, eye), t);
+      return (pc.in_smoke_layer && pc.room >= 0) ? hf->roomAt(pc.room, t).extinction_per_m : 0.0;
+    };
+    if (devices) devices->setExtinction(scriptWorld.extinction);
+  }
+  scriptWorld.devices = devices ? &*devices : nullptr;
+  scriptWorld.declaredSirens = sc.sirens;
+  scriptWorld.declaredSigns = sc.signs;
+  std::vector<crowd::DeviceEvent> deviceEvents;
+  ScenarioTimelineApi timelineApi(scriptWorld, startQuake);
+  std::unique_ptr<scripting::Timeline> timeline;
+  if (sc.timeline) {
+    auto t = scripting::Timeline::load(sc.timeline->string(), timelineApi, sandbox);
+    if (!t) return core::fail("{}: {}: timeline: {}", kFn, sc.path.string(), t.message());
+    timeline = std::move(*t);
+  }
+
   for (const DoorEvent& d : sc.doors)
     if (!people || people->field().exitIndex(d.exitId) < 0)
       return core::fail("{}: {}: doors: '{}' is not an exit of the floor plan", kFn, sc.path.string(), d.exitId);
@@ -642,19 +749,56 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
           o.firstUntenableS = t;
       }
     }
+    if (timeline && i % crowdEvery == 0) (void)timeline->advance(t);
     if (people && i % crowdEvery == 0) {
+      for (std::size_t k = 0; k < people->agentCount(); ++k) {
+        if (!behaviourOf[k] || scriptFailed[k]) continue;
+        const crowd::AgentState st = people->agent(k).state;
+        if (st == crowd::AgentState::Evacuated || st == crowd::AgentState::Trapped) continue;
+        fallBack(k, behaviourOf[k]->tick(*apis[k], sc.crowdDtS));
+      }
       for (std::size_t k = 0; k < sc.doors.size(); ++k)
         if (!doorDone[k] && sc.doors[k].timeS <= t + 1e-9) {
           doorDone[k] = true;
           if (sc.doors[k].close) people->closeExit(sc.doors[k].exitId);
           else people->openExit(sc.doors[k].exitId);
         }
+      if (devices)
+        for (const crowd::DeviceEvent& e : devices->update(*people)) {
+          deviceEvents.push_back(e);
+          if (!behaviourOf[e.agent] || scriptFailed[e.agent]) continue;  // the DeviceSet acted on the crowd itself
+          scripting::Event ev;
+          ev.type = e.kind == crowd::DeviceEventKind::AlarmHeard ? "alarm"
+                    : e.kind == crowd::DeviceEventKind::Told     ? "told"
+                    : e.kind == crowd::DeviceEventKind::SignSeen ? "sign_seen"
+                                                                 : "sign_missed";
+          ev.source = e.deviceId;
+          ev.time = e.time;
+          ev.text = e.exitId;
+          fallBack(e.agent, behaviourOf[e.agent]->event(*apis[e.agent], ev));
+        }
       people->step();
       if (field)
         for (std::size_t k = 0; k < people->agentCount(); ++k) {
           const crowd::Agent& a = people->agent(k);
           if (a.state != crowd::AgentState::Waiting && a.state != crowd::AgentState::Moving) continue;
-          if (field->at(glm::dvec3(a.position, 1.6), t).untenable) untenableS[k] += sc.crowdDtS;
+          const hazards::PointConditions pc = field->at(glm::dvec3(a.position, 1.6), t);
+          if (pc.untenable) untenableS[k] += sc.crowdDtS;
+          // Other cues: smoke at head height, a fire burning in the same room within 10 m.
+          if (pc.in_smoke_layer && !smokeSeen[k]) {
+            smokeSeen[k] = true;
+            scriptWorld.deliver(k, {"smoke", "", std::nullopt, t, glm::dvec3(a.position, 0.0), ""});
+          }
+          if (!fireSeen[k] && pc.room >= 0)
+            for (const hazards::Fire& fire : field->fires().fires()) {
+              const glm::dvec3 fp = fire.desc().position;
+              if (fire.hrr(t) <= 0.0 || field->locate(fp) != pc.room ||
+                  glm::length(glm::dvec2(fp) - a.position) > 10.0)
+                continue;
+              fireSeen[k] = true;
+              scriptWorld.deliver(k, {"fire_seen", fire.desc().id, std::nullopt, t, fp, ""});
+              break;
+            }
         }
     }
     if (i % 4 == 0 || i == steps)
@@ -834,6 +978,28 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
     ev["time_above_3_5_per_m2_s"] = people->stats().timeAboveDensity;
     ev["still_inside"] = people->agentCount() - exitTimes.size();
     sj["evacuation"] = ev;
+  }
+  if (devices) {
+    std::map<std::string, int> counts;
+    json firstAlarm = json::object();
+    for (const crowd::DeviceEvent& e : deviceEvents) {
+      ++counts[std::string(crowd::toString(e.kind))];
+      if (e.kind == crowd::DeviceEventKind::AlarmHeard && !firstAlarm.contains(e.deviceId)) firstAlarm[e.deviceId] = e.time;
+    }
+    sj["devices"] = {{"events", counts}, {"first_alarm_heard_s", firstAlarm}};
+    for (std::size_t k = 0; k < people->agentCount() && k < sj["agents"].size(); ++k)
+      sj["agents"][k]["alerted_s"] = devices->alerted(k) ? json(devices->alertTime(k)) : json(nullptr);
+  }
+  if (timeline)
+    for (const scripting::ScriptError& e : timeline->errors()) scriptErrors.push_back(e.message);
+  if (!scriptErrors.empty()) {
+    sj["script_errors"] = scriptErrors;
+    summary.warnings.push_back(std::to_string(scriptErrors.size()) + " script errors (see script_errors in summary.json); " +
+                               "the agents concerned fell back to evacuating");
+  }
+  if (!scriptWorld.log.empty()) {
+    sj["timeline_log"] = json::array();
+    for (const auto& [t, text] : scriptWorld.log) sj["timeline_log"].push_back({{"t", t}, {"text", text}});
   }
   sj["warnings"] = summary.warnings;
 

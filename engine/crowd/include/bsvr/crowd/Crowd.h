@@ -184,6 +184,10 @@ class Crowd {
   core::Status setOverride(std::size_t agent, const TargetOverride& target);
   void clearOverride(std::size_t agent);
   void startMovement(std::size_t agent);  // ends pre-movement now (alerted)
+  // Makes the agent head for this exit from now on (a sign seen, a staff instruction): its exit
+  // choice becomes Fixed; closing that exit later re-routes it as usual. False for a bad index, a
+  // closed exit or one it cannot reach.
+  bool assignExit(std::size_t agent, int exitIndex);
 
   const std::vector<ExitEvent>& exitEvents() const { return m_exitEvents; }
   // Crossings of the plan's measurement lines, by line id.

@@ -33,7 +33,10 @@ class HazardField {
   // Errors: from SmokeModel::create, a fire whose position lies in no room (named) when the rooms are given.
   static core::Result<HazardField> create(FireModel fires, SmokeModel smoke, RoomLocator locator = {});
 
-  void step(double dt);  // fires then smoke, recording the rooms' states at the new time
+  void step(double dt);
+  // A fire started during the run (a timeline script): same checks as FireModel::addFire, and it
+  // must lie in a room.
+  core::Status addFire(const FireDesc& fire);  // fires then smoke, recording the rooms' states at the new time
   double time() const { return m_smoke.time(); }
 
   // t is clamped to the recorded history [start, time()]; room < 0 looks the point up with the locator.

@@ -37,9 +37,18 @@
 //                "speed": 1.34 | {"dist": "normal", "mean": 1.34, "sd": 0.26, "min": 0.5, "max": 2.2} | {"dist": "weidmann"}
 //                         | {"dist": "uniform", "min", "max"} | {"dist": "lognormal", "mean", "sd"} | {"dist": "rimea_age", "min": 20, "max": 80},
 //                "premovement": 0 | {"dist": "uniform", "min": 10, "max": 100} | ...,
-//                "exit_choice": "quickest" | "nearest" | "<exit id>"},
+//                "exit_choice": "quickest" | "nearest" | "<exit id>",
+//                "behaviour": "assets/scripts/office_worker.lua"},        on_start/on_tick/on_event (default: evacuate)
 //               {"positions": [[x, y], ...], ...}],
+//                "premovement": "alarm" waits for a siren (then "devices"."alarm_premovement")
+//    "devices": {"sirens": [{"id": "s1", "level": 0, "position": [x, y, z], "level_at_1m_db": 100,
+//                            "schedule": [[on_s, off_s], ...]}],          no schedule: silent until the timeline
+//                "signs": [{"id": "g1", "level": 0, "position": [x, y, z], "facing_deg": 90, "height_m": 0.15,
+//                           "exit": "e1", "arrow_deg": 0, "lit": true, "detection_probability": 0.77}],
+//                "ambient_db": 45, "margin_db": 15, "wall_loss_db": 10, "told_radius_m": 0,
+//                "alarm_premovement": {"dist": "uniform", "min": 10, "max": 60}},
 //    "doors": [{"exit": "e1", "close_s": 60}, {"exit": "e1", "open_s": 90}],
+//    "timeline": "assets/scripts/drill_timeline.lua",    at(t, fn) / every / when: earthquake, fire, siren, sign, doors
 //    "crowd": {"dt": 0.05, "agent_radius_m": 0.2, "threads": 2},
 // Exactly one of "scene", "map", "floorplan" or "ground": "plane" is required ("ground": "plane" may accompany a map).
 #pragma once
@@ -54,6 +63,7 @@
 
 #include "bsvr/core/Result.h"
 #include "bsvr/crowd/Crowd.h"
+#include "bsvr/crowd/Devices.h"
 #include "bsvr/hazards/Fire.h"
 #include "bsvr/hazards/GroundMotion.h"
 #include "bsvr/hazards/Smoke.h"
@@ -111,6 +121,7 @@ struct AgentGroupSpec {
   crowd::ExitChoice exitChoice = crowd::ExitChoice::Quickest;
   std::string exitId;  // exit_choice naming an exit
   std::string idPrefix;
+  std::optional<std::filesystem::path> behaviour;  // a Lua behaviour (scripting/); unset = evacuate
 };
 
 // A door (an exit of the floor plan) closing or opening at a time.
@@ -139,6 +150,10 @@ struct Scenario {
   std::optional<std::filesystem::path> floorplan;  // floorplan.json or a grid YAML
   std::vector<AgentGroupSpec> agents;
   std::vector<DoorEvent> doors;
+  std::optional<std::filesystem::path> timeline;  // a Lua timeline script
+  std::vector<crowd::Siren> sirens;
+  std::vector<crowd::Signboard> signs;
+  crowd::DeviceOptions devices;
   double crowdDtS = 0.05;
   double agentRadiusM = 0.2;
   int crowdThreads = 2;
