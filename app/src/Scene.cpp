@@ -16,6 +16,7 @@
 #include "bsvr/io/Gltf.h"
 #include "bsvr/io/MeshImport.h"
 #include "bsvr/io/Ply.h"
+#include "bsvr/crowd/FloorPlan.h"
 #include "bsvr/scenario/Simulation.h"
 #include "bsvr/scene/Scene.h"
 #include "bsvr/scene/TargetModel.h"
@@ -274,6 +275,81 @@ core::Status loadRunFolder(const fs::path& dir, std::optional<double> time, Scen
     model.addMeshNode(std::move(floor), "floor");
     content.models.emplace_back("floor", std::move(model));
   }
+  if (run->floorplan && !drawnMap) {
+    // The floor plan people walked: a floor under its extent and its boundaries (outer rings and
+    // holes) as 1 m walls.
+    auto plan = crowd::readFloorPlan(*run->floorplan);
+    if (!plan) return plan.error();
+    core::Mesh floor, walls;
+    glm::dvec2 lo(1e300), hi(-1e300);
+    auto wallRing = [&](const crowd::Ring& ring) {
+      for (std::size_t k = 0; k < ring.size(); ++k) {
+        const glm::vec2 a(ring[k]), b(ring[(k + 1) % ring.size()]);
+        const std::uint32_t base = static_cast<std::uint32_t>(walls.positions.size());
+        walls.positions.insert(walls.positions.end(), {glm::vec3(a, 0), glm::vec3(b, 0), glm::vec3(b, 1), glm::vec3(a, 1)});
+        for (std::uint32_t v : {0u, 1u, 2u, 0u, 2u, 3u}) walls.indices.push_back(base + v);
+      }
+      for (const glm::dvec2& p : ring) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    };
+    for (const crowd::Level& level : plan->levels)
+      for (const crowd::WalkableArea& area : level.walkable) {
+        wallRing(area.outer);
+        for (const crowd::Ring& hole : area.holes) wallRing(hole);
+      }
+    if (!walls.indices.empty()) {
+      floor.positions = {glm::vec3(lo.x, lo.y, -0.01), glm::vec3(hi.x, lo.y, -0.01), glm::vec3(hi.x, hi.y, -0.01),
+                         glm::vec3(lo.x, hi.y, -0.01)};
+      floor.indices = {0, 1, 2, 0, 2, 3};
+      for (core::Mesh* m : {&floor, &walls}) {
+        m->computeNormals();
+        core::Material mat;
+        mat.name = m == &floor ? "floor" : "walls";
+        mat.baseColor = m == &floor ? glm::vec4(0.33f, 0.33f, 0.35f, 1.0f) : glm::vec4(0.8f, 0.78f, 0.72f, 1.0f);
+        mat.doubleSided = true;
+        m->materials.push_back(mat);
+      }
+      core::Model model;
+      model.addMeshNode(std::move(floor), "floorplan_floor");
+      model.addMeshNode(std::move(walls), "floorplan_walls");
+      content.models.emplace_back("floorplan", std::move(model));
+    }
+  }
+  if (!state.people.empty()) {
+    // People as capsule-like figures (a 0.4 m wide, 1.7 m tall prism) coloured by state: waiting
+    // blue, moving green, trapped red; all in one mesh.
+    core::Mesh figures;
+    figures.name = "people";
+    for (const auto& p : state.people) {
+      if (p.state == "evacuated") continue;
+      const glm::u8vec4 colour = p.state == "waiting" ? glm::u8vec4(60, 110, 230, 255)
+                                 : p.state == "trapped" ? glm::u8vec4(220, 40, 40, 255)
+                                                        : glm::u8vec4(40, 190, 80, 255);
+      const std::uint32_t base = static_cast<std::uint32_t>(figures.positions.size());
+      const int n = 8;
+      for (int ring = 0; ring < 2; ++ring)
+        for (int k = 0; k < n; ++k) {
+          const float a = glm::two_pi<float>() * k / n;
+          figures.positions.push_back(glm::vec3(glm::vec2(p.position) + 0.2f * glm::vec2(std::cos(a), std::sin(a)),
+                                                ring ? 1.7f : 0.0f));
+          figures.colors.push_back(colour);
+        }
+      figures.positions.push_back(glm::vec3(glm::vec2(p.position), 1.75f));
+      figures.colors.push_back(colour);
+      for (int k = 0; k < n; ++k) {
+        const std::uint32_t a0 = base + k, a1 = base + (k + 1) % n, b0 = a0 + n, b1 = a1 + n, top = base + 2 * n;
+        for (std::uint32_t v : {a0, a1, b1, a0, b1, b0, b0, b1, top}) figures.indices.push_back(v);
+      }
+    }
+    if (!figures.indices.empty()) {
+      figures.computeNormals();
+      core::Material mat;
+      mat.name = "people";
+      figures.materials.push_back(mat);
+      core::Model model;
+      model.addMeshNode(std::move(figures), "people");
+      content.models.emplace_back("people", std::move(model));
+    }
+  }
   for (const auto& f : state.fires) content.fires.push_back({glm::vec3(f.position), static_cast<float>(f.hrrKw)});
   for (const auto& r : state.rooms) {
     if (r.extinctionPerM <= 0.0 || r.layerHeightM >= r.ceilingM - 1e-3 || r.polygon.empty()) continue;
@@ -284,7 +360,7 @@ core::Status loadRunFolder(const fs::path& dir, std::optional<double> time, Scen
                              glm::vec3(hi.x, hi.y, r.floorZ + r.ceilingM) + g, static_cast<float>(r.extinctionPerM)});
   }
   if (content.models.empty() && content.clouds.empty())
-    return core::fail("bsvr: {}: the run has neither a map nor targets to draw", dir.string());
+    return core::fail("bsvr: {}: the run has neither a map, targets nor people to draw", dir.string());
   spdlog::info("loaded run {} at t = {:.3f} s: {} targets, {} fires, {} smoke layers", dir.string(), state.time,
                run->targets.size(), content.fires.size(), content.smoke.size());
   return {};

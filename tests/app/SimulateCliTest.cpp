@@ -79,3 +79,30 @@ TEST(SimulateCli, ShippedStudyGivesTheMechanicsAndFireScienceAnswers) {
   EXPECT_NE(bad.output.find("targets[0].mass_kg"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(dir / "badrun"));
 }
+
+TEST(SimulateCli, PeopleOnAFloorPlanAreRenderedByState) {
+  const fs::path dir = bsvr::test::scratchDir();
+  std::ofstream(dir / "hall.json") << R"({"version":1,"units":"m","levels":[{"id":0,
+      "walkable":[{"outer":[[0,0],[12,0],[12,8],[0,8]]}],
+      "exits":[{"id":"east","polygon":[[12,3.5],[12.5,3.5],[12.5,4.5],[12,4.5]]}]}]})";
+  std::ofstream(dir / "scenario.json") << R"({"version":1,"floorplan":"hall.json","duration_s":20,"seed":2,
+      "agents":[{"count":25,"area":[[1,1],[5,1],[5,7],[1,7]],"premovement":{"dist":"uniform","min":0,"max":3}}]})";
+  const CmdResult s = run("simulate " + q(dir / "scenario.json") + " --out " + q(dir / "run"));
+  ASSERT_EQ(s.code, 0) << s.output;
+  std::ifstream in(dir / "run/summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["evacuation"]["people"].get<int>(), 25);
+  EXPECT_TRUE(fs::exists(dir / "run/trajectories.csv"));
+  const fs::path png = dir / "people.png";
+  const CmdResult r = run("render " + q(dir / "run") + " --time 4 --eye 6,-5,8 --target 6,4,0 --size 240x160 --out " + q(png));
+  ASSERT_EQ(r.code, 0) << r.output;
+  auto img = bsvr::io::readImage(png);
+  ASSERT_TRUE(img) << img.message();
+  int green = 0;
+  for (int y = 0; y < img->height; ++y)
+    for (int x = 0; x < img->width; ++x) {
+      const std::uint8_t* p = img->data.data() + (static_cast<std::size_t>(y) * img->width + x) * img->channels;
+      if (p[1] > 120 && p[1] > p[0] + 40 && p[1] > p[2] + 20) ++green;
+    }
+  EXPECT_GT(green, 50) << "moving people are drawn green";
+}

@@ -76,6 +76,7 @@ RunState RunData::at(double t) const {
   if (i < groundSamples.size()) s.groundDisplacement = groundSamples[i];
   if (i < fireSamples.size()) s.fires = fireSamples[i];
   if (i < roomSamples.size()) s.rooms = roomSamples[i];
+  if (i < peopleSamples.size()) s.people = peopleSamples[i];
   return s;
 }
 
@@ -92,6 +93,7 @@ core::Result<RunData> readRun(const fs::path& runDir) {
     if (j.at("version").get<int>() != 1) return core::fail("{}: {}: version: expected 1", kFn, runJson.string());
     if (j.contains("map")) run.mapDir = fs::path(j["map"].get<std::string>());
     run.groundPlane = j.value("ground_plane", false);
+    if (j.contains("floorplan")) run.floorplan = fs::path(j["floorplan"].get<std::string>());
     run.durationS = j.at("simulated_s").get<double>();
     run.completed = j.at("completed").get<bool>();
     for (const auto& t : j.at("targets")) {
@@ -189,6 +191,23 @@ core::Result<RunData> readRun(const fs::path& runDir) {
         rs.temperatureC = v[3];
         rs.extinctionPerM = v[5];
       }
+  }
+  // People (runs with agents; older runs have no trajectories.csv).
+  run.peopleSamples.assign(run.times.size(), {});
+  if (fs::exists(runDir / "trajectories.csv")) {
+    auto people = readCsv(runDir / "trajectories.csv", 8);
+    if (!people) return people.error();
+    for (const auto& r : *people) {
+      double v[5] = {0, 0, 0, 0, 0};
+      for (int k : {0, 2, 3, 4}) {
+        auto x = number(r[k], runDir / "trajectories.csv");
+        if (!x) return x.error();
+        v[k] = *x;
+      }
+      const std::size_t i = timeIndex(run.times, v[0]);
+      if (run.peopleSamples.size() <= i) run.peopleSamples.resize(i + 1);
+      run.peopleSamples[i].push_back({r[1], static_cast<int>(v[2]), {v[3], v[4]}, r[7]});
+    }
   }
   return run;
 }

@@ -857,6 +857,7 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
   run["scenario"] = fs::absolute(sc.path, ec).string();
   if (mapDir) run["map"] = fs::absolute(*mapDir, ec).string();
   run["ground_plane"] = mapDir.has_value() || sc.groundPlane;
+  if (sc.floorplan) run["floorplan"] = fs::absolute(*sc.floorplan, ec).string();
   run["seed"] = sc.seed;
   run["duration_s"] = sc.durationS;
   run["simulated_s"] = summary.simulatedS;

@@ -125,12 +125,20 @@ struct RunState {
     double layerHeightM = 0.0, extinctionPerM = 0.0, temperatureC = 20.0;
   };
   std::vector<RoomState> rooms;
+  struct PersonState {
+    std::string id;
+    int level = 0;
+    glm::dvec2 position{0.0};
+    std::string state;  // waiting | moving | evacuated | trapped
+  };
+  std::vector<PersonState> people;  // those inside at that time (trajectories.csv)
 };
 
 struct RunData {
   std::filesystem::path dir;
   std::optional<std::filesystem::path> mapDir;  // the scene's or scenario's map bundle
   bool groundPlane = false;
+  std::optional<std::filesystem::path> floorplan;  // where the people walked
   double durationS = 0.0;
   bool completed = false;
   std::vector<RunTargetInfo> targets;
@@ -144,6 +152,7 @@ struct RunData {
   std::vector<glm::dvec3> groundSamples;
   std::vector<std::vector<RunState::FireState>> fireSamples;
   std::vector<std::vector<RunState::RoomState>> roomSamples;
+  std::vector<std::vector<RunState::PersonState>> peopleSamples;
 };
 
 core::Result<RunData> readRun(const std::filesystem::path& runDir);
