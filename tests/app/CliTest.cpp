@@ -7,30 +7,17 @@
 #include <filesystem>
 #include <string>
 
+#include "CliRun.h"
 #include "TestSupport.h"
 #include "bsvr/io/Gltf.h"
 #include "bsvr/io/Image.h"
 #include "bsvr/io/Tum.h"
 
 namespace fs = std::filesystem;
+using bsvr::test::CmdResult;
 
 namespace {
-struct CmdResult {
-  int code = -1;
-  std::string output;  // stdout + stderr
-};
-
-CmdResult run(const std::string& args, const std::string& env = "") {
-  const std::string cmd = env + " \"" BSVR_EXE "\" " + args + " 2>&1";
-  CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CmdResult run(const std::string& args, const std::string& env = "") { return bsvr::test::runBsvr(args, env); }
 
 fs::path office() { return bsvr::test::sourceDir() / "assets/buildings/office"; }
 }  // namespace

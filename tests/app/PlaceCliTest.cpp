@@ -11,31 +11,18 @@
 #include <fstream>
 #include <map>
 
+#include "CliRun.h"
 #include "TestSupport.h"
 #include "bsvr/io/Gltf.h"
 #include "bsvr/io/Image.h"
 
 namespace fs = std::filesystem;
+using bsvr::test::CmdResult;
 
 namespace {
-struct CmdResult {
-  int code = -1;
-  std::string output;
-};
+CmdResult run(const std::string& args, const std::string& env = "") { return bsvr::test::runBsvr(args, env); }
+std::string q(const fs::path& p) { return bsvr::test::quoted(p); }
 
-CmdResult run(const std::string& args) {
-  const std::string cmd = "\"" BSVR_EXE "\" " + args + " 2>&1";
-  CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string q(const fs::path& p) { return "\"" + p.string() + "\""; }
 
 nlohmann::json readJson(const fs::path& p) {
   std::ifstream in(p);
