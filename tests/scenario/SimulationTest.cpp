@@ -517,3 +517,68 @@ TEST(Simulation, SirensAlertAndSignsRedirect) {
 }
 }  // namespace
 }  // namespace bsvr
+
+namespace bsvr {
+namespace {
+// People on a map bundle without a floor plan: they walk a Recast navmesh of its polygons (here a
+// floor with a wall across it and a 1 m door in the wall) and leave by the scenario's exit.
+TEST(Simulation, PeopleWalkAMapsPolygonsThroughItsDoor) {
+  const fs::path dir = test::scratchDir();
+  fs::create_directories(dir / "map");
+  core::Mesh m;
+  auto quad = [&](glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
+    const auto base = static_cast<std::uint32_t>(m.positions.size());
+    m.positions.insert(m.positions.end(), {a, b, c, d});
+    for (std::uint32_t i : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + i);
+  };
+  quad({-3, -2, 0}, {4, -2, 0}, {4, 2, 0}, {-3, 2, 0});  // floor, facing up
+  for (float x : {0.95f, 1.05f}) {                       // a 0.1 m thick wall at x = 1, door at |y| < 0.5
+    quad({x, -2, 0}, {x, -0.5f, 0}, {x, -0.5f, 1.8f}, {x, -2, 1.8f});
+    quad({x, 0.5f, 0}, {x, 2, 0}, {x, 2, 1.8f}, {x, 0.5f, 1.8f});
+  }
+  m.computeNormals();
+  core::Model polygons;
+  polygons.addMeshNode(m, "floor_and_wall");
+  ASSERT_TRUE(io::writeGltf(polygons, dir / "map/polygons.glb").ok());
+  auto s = run(R"({"version":1,"map":"map","duration_s":30,"seed":6,
+      "exits":[{"id":"out","polygon":[[3.9,-1],[4.5,-1],[4.5,1],[3.9,1]]}],
+      "agents":[{"count":12,"area":[[-2.7,-1.7],[0.4,-1.7],[0.4,1.7],[-2.7,1.7]],"id_prefix":"p"}]})",
+               dir);
+  ASSERT_TRUE(s.ok()) << s.message();
+  const json j = json::parse(readText(dir / "run/summary.json"));
+  EXPECT_EQ(j["evacuation"]["evacuated"].get<int>(), 12);
+  // Nobody walked through the wall: every sample with x inside the wall's slab is in the door.
+  std::istringstream traj(readText(dir / "run/trajectories.csv"));
+  std::string line;
+  std::getline(traj, line);
+  int inSlab = 0;
+  double closest = 1e9;
+  // Distance from a point to the wall's two slabs (x in [0.95, 1.05], |y| in [0.5, 2]).
+  auto toWall = [](double px, double py) {
+    const double dx = std::max({0.95 - px, 0.0, px - 1.05});
+    const double dy = std::max(0.5 - std::abs(py), 0.0);
+    return std::hypot(dx, dy);
+  };
+  while (std::getline(traj, line)) {
+    std::stringstream ss(line);
+    std::string t, id, level, x, y;
+    std::getline(ss, t, ',');
+    std::getline(ss, id, ',');
+    std::getline(ss, level, ',');
+    std::getline(ss, x, ',');
+    std::getline(ss, y, ',');
+    const double px = std::stod(x), py = std::stod(y);
+    if (std::abs(px - 1.0) < 0.05) ++inSlab;
+    closest = std::min(closest, toWall(px, py));
+  }
+  EXPECT_GT(inSlab, 0) << "they went through the door";
+  // The crowd keeps its 0.2 m radius from the navmesh's walls, which follow the true ones within a
+  // 5 cm cell (rasterisation; contour simplification at 0.5 cell): centres stay >= 0.15 m away.
+  EXPECT_GE(closest, 0.15);
+  // Without exits there is nowhere to go: one clear error.
+  auto none = run(R"({"version":1,"map":"map","agents":[{"positions":[[-2,0]]}]})", dir, "bad");
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.message().find("exits"), std::string::npos) << none.message();
+}
+}  // namespace
+}  // namespace bsvr

@@ -642,9 +642,24 @@ core::Result<Scenario> parseScenario(const std::string& text, const fs::path& pa
   if (s.earthquakes.size() > 1) return (f.fail("hazards", "at most one earthquake per scenario"), failed());
   if (const json* agents = f.get("agents")) {
     if (!parseAgents(f, *agents, s.agents, baseDir)) return failed();
-    if (!s.agents.empty() && !s.floorplan)
-      return (f.fail("agents", "people need a \"floorplan\" to walk on (a floorplan.json or a grid YAML)"), failed());
+    if (!s.agents.empty() && !s.floorplan && !s.scene && !s.map)
+      return (f.fail("agents", "people need a \"floorplan\" (a floorplan.json or a grid YAML), or a scene or map to walk on"),
+              failed());
   }
+  if (const json* exits = f.get("exits")) {
+    if (!exits->is_array()) return (f.fail("exits", "expected a list"), failed());
+    for (std::size_t k = 0; k < exits->size(); ++k) {
+      Fields g{(*exits)[k], "exits[" + std::to_string(k) + "]", error, {}};
+      crowd::Exit e;
+      g.string("id", e.id, true);
+      std::vector<glm::dvec2> poly;
+      if (!parsePoints(g, "polygon", poly, 3) || !g.done()) return failed();
+      e.polygon = poly;
+      s.exits.push_back(e);
+    }
+  }
+  if (!s.agents.empty() && !s.floorplan && s.exits.empty())
+    return (f.fail("exits", "people on a scene or map need \"exits\" (polygons where they get out)"), failed());
   std::string timeline;
   if (!f.string("timeline", timeline)) return failed();
   if (!timeline.empty()) {

@@ -17,6 +17,7 @@
 #include "bsvr/core/Log.h"
 #include "bsvr/crowd/Crowd.h"
 #include "bsvr/crowd/FloorPlan.h"
+#include "bsvr/crowd/NavMesh.h"
 #include "bsvr/hazards/HazardField.h"
 #include "bsvr/io/Gltf.h"
 #include "bsvr/io/Ply.h"
@@ -445,8 +446,34 @@ core::Result<RunSummary> simulate(const Scenario& sc, const fs::path& runDir, co
   std::vector<int> groupOf;  // agent index -> its group in sc.agents
   std::vector<double> untenableS;
   if (!sc.agents.empty()) {
-    auto plan = crowd::readFloorPlan(*sc.floorplan);
-    if (!plan) return plan.error();
+    core::Result<crowd::FloorPlan> plan = core::fail("unset");
+    if (sc.floorplan) {
+      plan = crowd::readFloorPlan(*sc.floorplan);
+    } else {
+      // The map's floor and walls as a Recast navmesh: not eroded (the crowd model keeps its own radius
+      // from walls) and cut at 2 m so that wall tops do not become walkable strips.
+      const fs::path polygons = mapDir ? *mapDir / "polygons.glb" : fs::path();
+      if (!mapDir || !fs::exists(polygons))
+        return core::fail("{}: {}: agents: the map has no polygons.glb to walk on (run `bsvr polygonize`) and the "
+                          "scenario gives no floorplan",
+                          kFn, sc.path.string());
+      auto model = io::readGltf(polygons);
+      if (!model) return model.error();
+      crowd::NavMeshOptions no;
+      no.agentRadius = 0.0;
+      no.edgeMaxError = 0.5;  // cells: walls (door jambs) kept within a few centimetres
+      glm::vec3 a, b;
+      const core::Mesh mesh = model->flatten();
+      if (mesh.bounds(a, b)) {
+        no.boundsMin = glm::dvec3(a) - glm::dvec3(1.0, 1.0, 0.5);
+        no.boundsMax = glm::dvec3(b.x + 1.0, b.y + 1.0, 2.0);
+      }
+      auto nav = crowd::buildNavMesh(mesh, no);
+      if (!nav) return core::fail("{}: {}: {}", kFn, polygons.string(), nav.message());
+      plan = crowd::floorPlanFromNavMesh(*nav, sc.exits, 1.0, polygons.string());
+      if (plan) spdlog::info("people walk the navmesh of {} ({:.0f} m² walkable)", polygons.string(), nav->area());
+    }
+    if (!plan) return core::fail("{}: {}: {}", kFn, sc.path.string(), plan.message());
     crowd::CrowdOptions co;
     co.dt = sc.crowdDtS;
     co.agentRadius = sc.agentRadiusM;

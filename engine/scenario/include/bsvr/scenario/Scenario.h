@@ -32,7 +32,9 @@
 //      {"type": "fire", "id": "f1", "position": [x, y, z], "growth": "slow" | "medium" | "fast" | "ultrafast",
 //       "alpha_kw_s2": 0.05, "q_max_kw": 1000, "start_s": 0, "decay": "none" | "linear" | "exponential",
 //       "fuel_energy_mj": 0, "decay_start_s": 0, "decay_time_s": 0, "radiative_fraction": 0.3, "soot_yield": 0.015}]}
-//    "floorplan": "floorplan.json" | "map.yaml",   where people walk (engine/crowd's floor plan format)
+//    "floorplan": "floorplan.json" | "map.yaml",   where people walk (engine/crowd's floor plan format); without it
+//                                                 people walk the scene's/map's polygons.glb (Recast navmesh) and
+//    "exits": [{"id": "e1", "polygon": [[x, y], ...]}],   say where they get out
 //    "agents": [{"count": 50, "area": [[x, y], ...], "level": 0, "id_prefix": "staff",
 //                "speed": 1.34 | {"dist": "normal", "mean": 1.34, "sd": 0.26, "min": 0.5, "max": 2.2} | {"dist": "weidmann"}
 //                         | {"dist": "uniform", "min", "max"} | {"dist": "lognormal", "mean", "sd"} | {"dist": "rimea_age", "min": 20, "max": 80},
@@ -148,6 +150,9 @@ struct Scenario {
   std::vector<hazards::FireDesc> fires;
   // People (engine/crowd) on a floor plan.
   std::optional<std::filesystem::path> floorplan;  // floorplan.json or a grid YAML
+  // Without a floorplan, people walk the scene's or map's polygons (a Recast navmesh of its floor
+  // and walls); these exits (polygons at the edge of the walkable area) are where they leave.
+  std::vector<crowd::Exit> exits;
   std::vector<AgentGroupSpec> agents;
   std::vector<DoorEvent> doors;
   std::optional<std::filesystem::path> timeline;  // a Lua timeline script
