@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "bsvr/core/Segments.h"
 #include "bsvr/io/MapServer.h"
 
 namespace bsvr::crowd {
@@ -21,23 +22,7 @@ struct ParseError {
 
 double cross(const glm::dvec2& a, const glm::dvec2& b) { return a.x * b.y - a.y * b.x; }
 
-bool segmentsIntersect(const glm::dvec2& p1, const glm::dvec2& p2, const glm::dvec2& q1, const glm::dvec2& q2) {
-  auto orient = [](const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) {
-    const double v = cross(b - a, c - a);
-    return (v > 1e-12) - (v < -1e-12);
-  };
-  auto onSeg = [](const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) {
-    return std::min(a.x, b.x) - 1e-12 <= c.x && c.x <= std::max(a.x, b.x) + 1e-12 &&
-           std::min(a.y, b.y) - 1e-12 <= c.y && c.y <= std::max(a.y, b.y) + 1e-12;
-  };
-  const int o1 = orient(p1, p2, q1), o2 = orient(p1, p2, q2), o3 = orient(q1, q2, p1), o4 = orient(q1, q2, p2);
-  if (o1 != o2 && o3 != o4) return true;
-  if (o1 == 0 && onSeg(p1, p2, q1)) return true;
-  if (o2 == 0 && onSeg(p1, p2, q2)) return true;
-  if (o3 == 0 && onSeg(q1, q2, p1)) return true;
-  if (o4 == 0 && onSeg(q1, q2, p2)) return true;
-  return false;
-}
+using core::segmentsIntersect;
 
 double pointSegmentDistance(const glm::dvec2& p, const glm::dvec2& a, const glm::dvec2& b) {
   const glm::dvec2 ab = b - a;
