@@ -37,6 +37,12 @@ int runCapture(const CaptureArgs& args) {
   options.rgbdHz = args.rgbdHz;
   options.panoramaEveryMetres = args.panoramaEvery;
   options.captureTimeLimit = args.captureSeconds;
+  if (args.nodOff) options.nod.enabled = false;
+  if (args.nod) {
+    options.nod.low = args.nod->x;
+    options.nod.high = args.nod->y;
+    options.nod.period = args.nod->z;
+  }
   options.software = std::string("bsvr ") + BSVR_VERSION;
   if (args.grid) {
     auto grid = io::readMapYaml(*args.grid);

@@ -69,6 +69,10 @@ struct CaptureArgs {
   double panoramaEvery = 2.0;
   double captureSeconds = 0.0;  // 0 = the whole route
   std::optional<std::filesystem::path> grid;  // a map made before: skip exploration, localise on it
+  // The camera tilt unit's nod while following the route: off, or low/high (radians) and period (s);
+  // empty = the capture's default.
+  bool nodOff = false;
+  std::optional<glm::dvec3> nod;
 };
 int runCapture(const CaptureArgs& args);
 

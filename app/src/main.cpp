@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
 
   // capture
   CaptureArgs cap;
-  std::string capStart;
+  std::string capStart, capNod;
   CLI::App* capture = cli.add_subcommand(
       "capture", "The simulated ARC robot: explore, map, plan the route, record RGB-D + panoramas along it");
   capture->add_option("--building", cap.building, "a `bsvr building generate` output folder")
@@ -86,6 +86,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 1000.0));
   capture->add_option("--capture-seconds", cap.captureSeconds, "stop following the route after this long (0 = whole route)")
       ->capture_default_str();
+  capture->add_option("--camera-nod", capNod,
+                      "LOW,HIGH,PERIOD_S: nod the RGB-D camera's tilt unit between LOW and HIGH degrees (+ up, from "
+                      "its mount) while following the route, so that the upper walls are seen; \"off\" keeps it "
+                      "still (default 0,45,6)");
 
   // route
   RouteArgs rt;
@@ -333,6 +337,16 @@ int main(int argc, char** argv) {
       auto v = parseVec3(capStart, "--start");
       if (!v) return (std::fprintf(stderr, "%s\n", v.message().c_str()), 1);
       cap.start = glm::dvec3(v->x, v->y, glm::radians(static_cast<double>(v->z)));
+    }
+    if (capNod == "off") {
+      cap.nodOff = true;
+    } else if (!capNod.empty()) {
+      auto v = parseVec3(capNod, "--camera-nod");
+      if (!v) return (std::fprintf(stderr, "%s\n", v.message().c_str()), 1);
+      if (!(v->y > v->x && v->z > 0))
+        return (std::fprintf(stderr, "--camera-nod %s: needs LOW < HIGH and a positive period\n", capNod.c_str()), 1);
+      cap.nod = glm::dvec3(glm::radians(static_cast<double>(v->x)), glm::radians(static_cast<double>(v->y)),
+                           static_cast<double>(v->z));
     }
     return runCapture(cap);
   }

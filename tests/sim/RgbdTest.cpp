@@ -87,6 +87,52 @@ TEST(Rgbd, WithoutNoiseDepthIsTheAnalyticDistance) {
   RecordProperty("max_depth_error_mm", std::to_string(maxErr * 1e3));
 }
 
+// The camera's tilt unit: commands are clamped to its travel, it moves at its rate while the robot
+// drives (here standing still), the encoder reads in 0.088-degree steps, and the frame is rendered at
+// the true tilt: tilted fully up (35 degrees above the horizon) the camera sees the upper east wall and
+// no floor, at the analytic depth.
+TEST(Rgbd, TiltUnitLooksUpAtTheUpperWall) {
+  auto robot = makeRobot(exactOptions(), 4.95, 2.5, 0.0);
+  const core::CameraTiltUnit& unit = robot->calibration().rgbdTilt;
+  ASSERT_TRUE(unit.present);
+  const double deg = std::numbers::pi / 180.0;
+  EXPECT_EQ(robot->cameraTilt(), 0.0);
+  robot->setCameraTilt(60.0 * deg);  // beyond the unit's 45 degrees
+  robot->drive(0.0, 0.0, 0.5);
+  ASSERT_TRUE(robot->trueCameraTilt());
+  EXPECT_NEAR(*robot->trueCameraTilt(), 0.5 * unit.rate, 1e-12);
+  robot->drive(0.0, 0.0, 2.0);
+  EXPECT_NEAR(*robot->trueCameraTilt(), unit.max, 1e-12);
+  const double reading = robot->cameraTilt();
+  EXPECT_LE(std::abs(reading - unit.max), 0.5 * unit.encoderStep + 1e-12);
+  EXPECT_NEAR(reading / unit.encoderStep, std::round(reading / unit.encoderStep), 1e-9);
+  auto f = robot->captureRgbd();
+  ASSERT_TRUE(f) << f.message();
+  ASSERT_TRUE(f->tilt);
+  EXPECT_EQ(*f->tilt, reading);
+  const auto& k = robot->calibration().rgbd;
+  const core::Pose cam = robot->trueRgbdPose();
+  // The optical axis is 45 - 10 = 35 degrees above the horizon.
+  EXPECT_NEAR(std::asin(cam.rotate({0.0, 0.0, 1.0}).z) / deg, 35.0, 1e-9);
+  std::size_t upper = 0, floor = 0;
+  double maxErr = 0;
+  for (int y = 0; y < k.height; ++y)
+    for (int x = 0; x < k.width; ++x) {
+      const auto t = meetingTruth(k, cam, x, y);
+      if (!t) continue;
+      if (t->floor) {
+        ++floor;
+        continue;
+      }
+      const double z = f->depth.at(x, y);
+      maxErr = std::max(maxErr, std::abs(z - t->depth));
+      if (cam.apply(k.unproject({x, y}, z)).z > 1.8) ++upper;
+    }
+  EXPECT_EQ(floor, 0u);
+  EXPECT_GT(upper, 50000u);
+  EXPECT_LT(maxErr, 2e-3);
+}
+
 // Noisy minus exact depth of the east face seen from `distance` metres, against the model
 // sigma^2 = (1.425e-3 z^2)^2 + step^2 / 12 (Gaussian noise, then disparity quantisation).
 void expectNoiseMatchesModel(double distance) {

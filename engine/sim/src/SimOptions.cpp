@@ -28,4 +28,15 @@ core::Pose SimOptions::defaultRgbdMount() {
   return core::Pose::fromMatrix(m);
 }
 
+core::CameraTiltUnit SimOptions::defaultRgbdTilt() {
+  constexpr double deg = std::numbers::pi / 180.0;
+  core::CameraTiltUnit t;
+  t.present = true;
+  t.min = -20.0 * deg;
+  t.max = 45.0 * deg;
+  t.rate = 30.0 * deg;
+  t.encoderStep = 2.0 * std::numbers::pi / 4096.0;
+  return t;
+}
+
 }  // namespace bsvr::sim

@@ -54,6 +54,11 @@ core::Status validateOptions(const SimOptions& o) {
   if (o.panoramaWidth < 8 || o.panoramaWidth % 2 != 0 || o.panoramaWidth > 16384)
     return bad("panoramaWidth", o.panoramaWidth, "must be even and in 8..16384");
   if (o.cubeFaceSize < 0 || o.cubeFaceSize > 8190) return bad("cubeFaceSize", o.cubeFaceSize, "must be in 0..8190");
+  if (o.rgbdTilt.present &&
+      !(o.rgbdTilt.min <= 0 && o.rgbdTilt.max >= 0 && o.rgbdTilt.rate > 0 && o.rgbdTilt.encoderStep >= 0 &&
+        o.rgbdTilt.max - o.rgbdTilt.min < std::numbers::pi))
+    return bad("rgbdTilt", fmt::format("{}..{} rad at {} rad/s", o.rgbdTilt.min, o.rgbdTilt.max, o.rgbdTilt.rate),
+               "needs min <= 0 <= max (less than 180 deg apart), a positive rate and encoderStep >= 0");
   if (o.lasers.empty()) return bad("lasers", "[]", "needs at least one laser");
   for (const auto& l : o.lasers) {
     if (!(l.increment > 0) || !(l.fieldOfView > 0) || l.fieldOfView > 2 * std::numbers::pi + 1e-9)
@@ -163,6 +168,7 @@ core::Result<std::unique_ptr<SimulatedRobot>> SimulatedRobot::create(const SimOp
   auto& cal = r->m_calibration;
   cal.rgbd = options.rgbd;
   cal.rgbdMount = options.rgbdMount;
+  cal.rgbdTilt = options.rgbdTilt;
   cal.panoramaMount = options.panoramaMount;
   cal.maxSpeed = options.maxSpeed;
   cal.maxTurnRate = options.maxTurnRate;
@@ -259,6 +265,22 @@ void SimulatedRobot::drive(double v, double omega, double dt) {
   m_truePose = core::Pose::fromXYYaw(x, y, th);
   m_odometry = core::Pose::fromXYYaw(ox, oy, oth);
   m_time += dt;
+  if (m_calibration.rgbdTilt.present) {
+    const double step = m_calibration.rgbdTilt.rate * dt;
+    m_tilt += std::clamp(m_tiltCommand - m_tilt, -step, step);
+  }
+}
+
+void SimulatedRobot::setCameraTilt(double radians) {
+  const core::CameraTiltUnit& u = m_calibration.rgbdTilt;
+  if (!u.present || !std::isfinite(radians)) return;
+  m_tiltCommand = std::clamp(radians, u.min, u.max);
+}
+
+double SimulatedRobot::cameraTilt() const {
+  const core::CameraTiltUnit& u = m_calibration.rgbdTilt;
+  if (!u.present) return 0.0;
+  return u.encoderStep > 0 ? u.encoderStep * std::round(m_tilt / u.encoderStep) : m_tilt;
 }
 
 // ------------------------------------------------------------------------------------------ lasers
@@ -330,6 +352,7 @@ core::Result<core::RgbdFrame> SimulatedRobot::captureRgbd() {
     return core::fail("sim::SimulatedRobot::captureRgbd(): {}", st.message());
   core::RgbdFrame f;
   f.timestamp = m_time;
+  if (m_calibration.rgbdTilt.present) f.tilt = cameraTilt();
   f.rgb = m_graphics->renderer->readPixels();
   f.depth = m_graphics->renderer->readDepth();
   const bool artefacts = m_options.noise || m_options.depthArtefactsWithoutNoise;

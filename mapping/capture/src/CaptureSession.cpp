@@ -77,9 +77,11 @@ core::Status writeManifest(const fs::path& dir, const CaptureOptions& o, const C
   j["seed"] = o.seed;
   j["completed"] = s.completed;
   j["layout"] = "TUM RGB-D (rgb.txt, depth.txt, groundtruth.txt) + odometry.txt, robot_groundtruth.txt, scans.txt, "
-                "panoramas.txt, calibration.json, grid.pgm/.yaml, route.json";
+                "panoramas.txt, camera_tilt.txt (tilt unit), calibration.json, grid.pgm/.yaml, route.json";
   j["rates_hz"] = {{"control", o.controlHz}, {"scan", o.scanHz}, {"rgbd", o.rgbdHz}};
   j["panorama_every_m"] = o.panoramaEveryMetres;
+  j["camera_nod"] = {{"enabled", o.nod.enabled}, {"low_deg", glm::degrees(o.nod.low)},
+                     {"high_deg", glm::degrees(o.nod.high)}, {"period_s", o.nod.period}};
   j["exploration"] = {{"explored", s.explored}, {"seconds", s.explorationSeconds}, {"distance_m", s.explorationDistance},
                       {"frontier_goals", s.frontierGoals}, {"pose_error", statsJson(s.slam)}};
   j["route"] = {{"nodes", s.routeNodes}, {"A", s.routeA}, {"B", s.routeB}, {"C", s.routeC},
@@ -358,6 +360,16 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   const double captureStart = robot.time();
   const double captureDistanceStart = driver.distance;
   double lastPanoramaAt = -1e9;  // driver.distance at the last panorama
+  // The nod: a triangle wave between low and high, starting at low.
+  const bool nodding = o.nod.enabled && cal.rgbdTilt.present && o.nod.period > 0 && o.nod.high > o.nod.low;
+  auto nodTilt = [&](double t) {
+    const double phase = std::fmod(t / o.nod.period, 1.0);
+    const double up = phase < 0.5 ? 2.0 * phase : 2.0 * (1.0 - phase);
+    return o.nod.low + (o.nod.high - o.nod.low) * up;
+  };
+  if (nodding)
+    spdlog::info("capture: nodding the RGB-D camera between {:.0f} and {:.0f} degrees every {:.1f} s",
+                 glm::degrees(o.nod.low), glm::degrees(o.nod.high), o.nod.period);
   auto takePanorama = [&]() -> core::Status {
     auto pano = robot.capturePanorama();
     if (!pano) return pano.error();
@@ -378,6 +390,7 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
       }
       const DriveCommand cmd = followStep(driver.estimate, route->positions[i], follow);
       if (cmd.arrived) break;
+      if (nodding) robot.setCameraTilt(nodTilt(robot.time() - captureStart));
       driver.step(cmd);
       ++tick;
       if (tick % scanEvery == 0) {
@@ -394,7 +407,7 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
         auto frame = robot.captureRgbd();
         if (!frame) return frame.error();
         if (core::Status s = writer.addRgbd(*frame, driver.estimate, robot.truePose(), cal.rgbdMount,
-                                            cal.depthUnitsPerMetre);
+                                            cal.depthUnitsPerMetre, robot.trueCameraTilt());
             !s)
           return s.error();
       }

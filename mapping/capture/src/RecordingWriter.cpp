@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 
@@ -94,7 +95,7 @@ core::Status RecordingWriter::append(List& list, const std::string& line) {
 
 core::Status RecordingWriter::addRgbd(const core::RgbdFrame& frame, const core::Pose& estimatedBase,
                                       const std::optional<core::Pose>& trueBase, const core::Pose& cameraMount,
-                                      double depthUnitsPerMetre) {
+                                      double depthUnitsPerMetre, const std::optional<double>& trueTilt) {
   const std::string name = timestampName(frame.timestamp) + ".png";
   // io::writePng writes a temporary and renames, so a file named in a list is always whole.
   if (core::Status s = io::writePng(frame.rgb, m_dir / "rgb" / name); !s) return s;
@@ -103,11 +104,28 @@ core::Status RecordingWriter::addRgbd(const core::RgbdFrame& frame, const core::
       !s)
     return s;
   const std::string t = timestampName(frame.timestamp);
+  if (frame.tilt) {
+    if (!std::isfinite(*frame.tilt))
+      return core::fail("{}: frame {}: the camera tilt reading is not finite", kFn, t);
+    if (!m_tilt) {  // made with the first tilted frame: a fixed camera's recording has no such file
+      auto list = std::make_unique<List>();
+      list->path = m_dir / "camera_tilt.txt";
+      list->file = std::fopen(list->path.c_str(), "w");
+      if (!list->file) return core::fail("{}: {}: cannot write: {}", kFn, list->path.string(), std::strerror(errno));
+      std::fputs("# RGB-D camera tilt unit reading per RGB frame (radians, + up, about the camera's x axis from its "
+                 "calibrated mount)\n# timestamp tilt\n",
+                 list->file);
+      m_tilt = std::move(list);
+    }
+  }
+  const core::Pose trueMount = core::tiltedMount(cameraMount, trueTilt ? *trueTilt : frame.tilt.value_or(0.0));
   if (trueBase) {
-    if (core::Status s = append(*m_groundtruth, tumPoseLine(frame.timestamp, *trueBase * cameraMount)); !s) return s;
+    if (core::Status s = append(*m_groundtruth, tumPoseLine(frame.timestamp, *trueBase * trueMount)); !s) return s;
     if (core::Status s = append(*m_robotTruth, tumPoseLine(frame.timestamp, *trueBase)); !s) return s;
   }
   if (core::Status s = append(*m_odometry, tumPoseLine(frame.timestamp, estimatedBase)); !s) return s;
+  if (frame.tilt)
+    if (core::Status s = append(*m_tilt, fmt::format("{} {:.9f}", t, *frame.tilt)); !s) return s;
   if (core::Status s = append(*m_depth, t + " depth/" + name); !s) return s;
   if (core::Status s = append(*m_rgb, t + " rgb/" + name); !s) return s;
   ++m_rgbdFrames;
@@ -142,6 +160,12 @@ core::Status RecordingWriter::writeCalibration(const core::PlatformCalibration& 
   j["rgbd"] = {{"intrinsics", intrinsicsJson(c.rgbd)}, {"mount", poseJson(c.rgbdMount)},
                {"depth_units_per_metre", c.depthUnitsPerMetre},
                {"frame", "OpenCV optical frame (x right, y down, z forward) in the robot base frame"}};
+  if (c.rgbdTilt.present)
+    j["rgbd"]["tilt_unit"] = {{"min_rad", c.rgbdTilt.min},
+                              {"max_rad", c.rgbdTilt.max},
+                              {"rate_radps", c.rgbdTilt.rate},
+                              {"encoder_step_rad", c.rgbdTilt.encoderStep},
+                              {"axis", "the camera's x axis through the optical centre; + looks up; mount is at 0"}};
   j["panorama"] = {{"mount", poseJson(c.panoramaMount)},
                    {"projection", "equirectangular; azimuth 0 = camera +x at the centre column, increasing to the "
                                   "left; elevation +90 deg at row 0"}};

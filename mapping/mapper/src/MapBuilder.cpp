@@ -288,6 +288,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
       auto t0 = Clock::now();
       FloorDetectorOptions fo = floorOptions;
       fo.seed = floorOptions.seed + at(rel);
+      if (rec->hasCalibration && f.cameraTilt) fo.expectedUp = rec->mountAt(f).inverse().rotate({0.0, 0.0, 1.0});
       auto fl = detectFloor(p->depth, fo);
       report.times.floor += seconds(t0, Clock::now());
       if (fl)
@@ -296,9 +297,9 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
         ++report.noFloor;
     }
     std::optional<core::Pose> prior;
-    if (mode == SuperimposeMode::Robot && f.odometryBase) prior = *f.odometryBase * rec->cameraMount;
+    if (mode == SuperimposeMode::Robot && f.odometryBase) prior = *f.odometryBase * rec->mountAt(f);
     auto t0 = Clock::now();
-    auto r = superimposer.add(at(rel), p->depth, p->features, prior, floor);
+    auto r = superimposer.add(at(rel), p->depth, p->features, prior, floor, f.cameraTilt.has_value());
     report.times.superimpose += seconds(t0, Clock::now());
     if (!r) {
       skip(rel, "failed match", r.message());

@@ -118,14 +118,14 @@ std::vector<PanoramaView> panoramaViews(const RgbdRecording& recording,
   // of it, worldFromBase(superimposed) * worldFromBase(own)^-1, changes slowly while the robot itself
   // may be turning fast between two frames; so the correction is interpolated and applied to the
   // panorama's own base estimate at its exact time.
-  std::map<double, core::Pose> ownBase;
+  // Each frame's own base estimate with the inverse of its camera mount (at its tilt reading).
+  std::map<double, std::pair<core::Pose, core::Pose>> ownBase;
   for (const RecordingFrame& f : recording.frames)
-    if (f.odometryBase) ownBase.emplace(f.timestamp, *f.odometryBase);
-  const core::Pose mountInv = recording.cameraMount.inverse();
+    if (f.odometryBase) ownBase.emplace(f.timestamp, std::pair{*f.odometryBase, recording.mountAt(f).inverse()});
   auto correction = [&](const std::pair<double, core::Pose>& entry) -> std::optional<core::Pose> {
     auto it = ownBase.find(entry.first);
     if (it == ownBase.end()) return std::nullopt;
-    return entry.second * mountInv * it->second.inverse();
+    return entry.second * it->second.second * it->second.first.inverse();
   };
   std::vector<PanoramaView> views;
   std::size_t missed = 0;
@@ -152,12 +152,12 @@ std::vector<PanoramaView> panoramaViews(const RgbdRecording& recording,
     }
     const double s = (b->first > a->first) ? (pano.timestamp - a->first) / (b->first - a->first) : 0.0;
     const auto ca = correction(*a), cb = correction(*b);
-    core::Pose cam;
+    core::Pose worldFromPanorama;
     if (ca && cb)
-      cam = core::Pose::interpolate(*ca, *cb, s) * pano.estimatedBase * recording.cameraMount;
-    else
-      cam = core::Pose::interpolate(a->second, b->second, s);
-    views.push_back({pano.timestamp, pano.image, cam * cameraToPanorama});
+      worldFromPanorama = core::Pose::interpolate(*ca, *cb, s) * pano.estimatedBase * recording.panoramaMount;
+    else  // no own estimate (and so no tilt reading): the camera trajectory through the fixed mounts
+      worldFromPanorama = core::Pose::interpolate(a->second, b->second, s) * cameraToPanorama;
+    views.push_back({pano.timestamp, pano.image, worldFromPanorama});
   }
   if (outside) *outside = missed;
   return views;

@@ -161,7 +161,7 @@ void Superimposer::addKeyframe(std::size_t frameIndex, const DepthFrame& depth, 
 core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const DepthFrame& depth,
                                                   const std::vector<Feature>& features,
                                                   const std::optional<core::Pose>& prior,
-                                                  const std::optional<FloorPlane>& floor) {
+                                                  const std::optional<FloorPlane>& floor, bool solveTilt) {
   Impl& s = *m_impl;
   const SuperimposeOptions& o = s.options;
   BSVR_ASSERT(depth.points.size() == static_cast<std::size_t>(depth.width) * depth.height,
@@ -315,8 +315,28 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
   };
 
   // --- Gauss-Newton over the three terms, correspondences re-found every iteration ---
-  const std::vector<int> cols = robot ? std::vector<int>{2, 3, 4} : std::vector<int>{0, 1, 2, 3, 4, 5};
-  const int n = static_cast<int>(cols.size());
+  // The solved directions as columns of a 6 x n basis of the increment (omega, v): hand-held all six;
+  // robot mode yaw about the world z and x, y, plus (solveTilt) the camera's tilt — a rotation about
+  // its own x axis a through its centre t, i.e. omega = a, v = t x a — recomputed at every iterate.
+  const bool tilt = robot && solveTilt;
+  const int n = robot ? (tilt ? 4 : 3) : 6;
+  auto basisAt = [&](const Eigen::Isometry3d& at) {
+    Eigen::Matrix<double, 6, Eigen::Dynamic> b = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, n);
+    if (!robot) {
+      b.setIdentity();
+      return b;
+    }
+    b(2, 0) = 1.0;
+    b(3, 1) = 1.0;
+    b(4, 2) = 1.0;
+    if (tilt) {
+      const Eigen::Vector3d a = at.linear().col(0), t = at.translation();
+      b.block<3, 1>(0, 3) = a;
+      b.block<3, 1>(3, 3) = t.cross(a);
+    }
+    return b;
+  };
+  const double tiltLever = o.priorSigmaXY / glm::radians(o.priorSigmaTiltDegrees);
   const double cosNormal = std::cos(glm::radians(o.maxNormalAngleDegrees));
   bool tooFew = false;  // set when a solve fails for lack of correspondences
   // One Gauss-Newton solve from `start`; `res` receives the counts and residuals, `out` the pose.
@@ -329,9 +349,9 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
     const Eigen::Vector3d t = pose.translation();
     Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n, n);
     Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> basis = basisAt(pose);
     auto accumulate = [&](const Eigen::Matrix<double, 1, 6>& j6, double residual, double weight) {
-      Eigen::RowVectorXd j(n);
-      for (int c = 0; c < n; ++c) j(c) = j6(cols[c]);
+      const Eigen::RowVectorXd j = j6 * basis;
       h.noalias() += weight * j.transpose() * j;
       g.noalias() += weight * j.transpose() * residual;
     };
@@ -451,6 +471,13 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
       accumulate(jx, dt.x(), o.priorWeight);
       accumulate(jy, dt.y(), o.priorWeight);
       accumulate(jw, lever * dyaw, o.priorWeight);
+      if (tilt) {  // the guess's tilt (the floor's, else the unit's reading): the angle about the camera's x axis
+        const Eigen::AngleAxisd aa(dr);
+        const double dtilt = aa.angle() * aa.axis().dot(r.col(0));
+        const Eigen::RowVectorXd jt = Eigen::RowVectorXd::Unit(n, 3) * tiltLever;
+        h.noalias() += o.priorWeight * jt.transpose() * jt;
+        g.noalias() += o.priorWeight * jt.transpose() * (tiltLever * dtilt);
+      }
     }
     res.rmsFeature = nF ? std::sqrt(sumF / nF) : 0.0;
     res.rmsMap = nM ? std::sqrt(sumM / nM) : 0.0;
@@ -467,8 +494,7 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
     if (!dx.allFinite()) {
       return core::fail("{}: frame {}: degenerate normal equations", kFn, frameIndex);
     }
-    Eigen::Matrix<double, 6, 1> delta = Eigen::Matrix<double, 6, 1>::Zero();
-    for (int c = 0; c < n; ++c) delta(cols[c]) = dx(c);
+    const Eigen::Matrix<double, 6, 1> delta = basis * dx;
     pose = applyIncrement(delta, pose);
     if (delta.norm() < o.convergedStep) break;
   }

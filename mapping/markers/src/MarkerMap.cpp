@@ -255,7 +255,7 @@ core::Result<MarkerMapResult> mapMarkers(const std::filesystem::path& mapDir, co
     for (std::size_t i = 0; i < rec->frames.size(); i += options.rgbdFrameStride) frames.push_back(&rec->frames[i]);
   }
   progress.begin("markers", views.size() + frames.size());
-  const core::Pose panoMount = rec->panoramaMount, camMount = rec->cameraMount;
+  const core::Pose panoMount = rec->panoramaMount;
 
   parallelFor(views.size(), options.threads, [&](std::size_t i) {
     if (progress.cancelled()) return;
@@ -300,6 +300,7 @@ core::Result<MarkerMapResult> mapMarkers(const std::filesystem::path& mapDir, co
         if (!det) {
           warning = fmt::format("frame {}: {}", f.rgb.string(), det.message());
         } else {
+          const core::Pose camMount = rec->mountAt(f);  // at the frame's tilt reading
           const core::Pose worldFromBase = *worldFromCamera * camMount.inverse();
           for (const MarkerObservation& o : *det)
             if (o.distance <= options.maxRange)

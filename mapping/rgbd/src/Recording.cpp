@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdlib>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -259,6 +260,21 @@ core::Result<core::PlatformCalibration> readCalibrationJson(const fs::path& path
   if (!(*units > 0)) return core::fail("{}: {}: rgbd.depth_units_per_metre must be positive", fn, path.string());
   c.depthUnitsPerMetre = *units;
 
+  if (auto tj = (*rgbd)->find("tilt_unit"); tj != (*rgbd)->end()) {
+    const std::string w = "rgbd.tilt_unit";
+    double v[4];
+    const char* keys[] = {"min_rad", "max_rad", "rate_radps", "encoder_step_rad"};
+    for (int i = 0; i < 4; ++i) {
+      auto x = r.number(*tj, w, keys[i]);
+      if (!x) return x.error();
+      v[i] = *x;
+    }
+    if (!(v[0] <= v[1] && v[2] >= 0 && v[3] >= 0))
+      return core::fail("{}: {}: {} needs min_rad <= max_rad and a non-negative rate and encoder step", fn,
+                        path.string(), w);
+    c.rgbdTilt = {true, v[0], v[1], v[2], v[3]};
+  }
+
   auto pano = r.child(j, "calibration", "panorama");
   if (!pano) return pano.error();
   auto pmount = r.pose(**pano, "panorama");
@@ -372,6 +388,31 @@ core::Result<RgbdRecording> openRecording(const fs::path& dir, const RecordingOp
   if (auto s = attach("groundtruth.txt", rec.hasGroundTruth, &RecordingFrame::groundTruthCamera); !s)
     return s.error();
 
+  // The tilt unit's reading per frame (same timestamps as rgb.txt, like odometry.txt).
+  if (const fs::path tp = dir / "camera_tilt.txt"; fs::exists(tp, ec)) {
+    auto list = io::readTumList(tp);
+    if (!list) return list.error();
+    auto entries = dropOutOfOrder(std::move(list).value(), "camera_tilt.txt", rec.warnings);
+    std::vector<double> tt, tilt;
+    for (const auto& e : entries) {
+      char* end = nullptr;
+      const double v = std::strtod(e.value.c_str(), &end);
+      if (e.value.empty() || end != e.value.c_str() + e.value.size() || !std::isfinite(v) || std::abs(v) > 3.2)
+        return core::fail("{}: {}: entry at t = {:.6f}: tilt '{}' is not an angle in radians", fn, tp.string(),
+                          e.timestamp, e.value);
+      tt.push_back(e.timestamp);
+      tilt.push_back(v);
+    }
+    const auto m = io::associate(frameTimes, tt, options.maxAssociationDifference);
+    for (const auto& [i, j] : m) rec.frames[i].cameraTilt = tilt[j];
+    rec.hasCameraTilt = !m.empty();
+    if (m.size() < rec.frames.size())
+      rec.warnings.push_back(fmt::format("camera_tilt.txt: {} of {} frames have no tilt reading within {} s (taken "
+                                         "as tilt 0)",
+                                         rec.frames.size() - m.size(), rec.frames.size(),
+                                         options.maxAssociationDifference));
+  }
+
   if (fs::exists(dir / "panoramas.txt", ec)) {
     auto p = readPanoramas(dir);
     if (!p) return p.error();
@@ -386,6 +427,7 @@ core::Result<RgbdRecording> openRecording(const fs::path& dir, const RecordingOp
     calibration = std::move(c).value();
     rec.hasCalibration = true;
     rec.cameraMount = calibration->rgbdMount;
+    rec.cameraTiltUnit = calibration->rgbdTilt;
     rec.panoramaMount = calibration->panoramaMount;
   }
 

@@ -189,6 +189,62 @@ TEST(CaptureSession, OnAPriorMapSkipsExplorationAndLocalisesOnIt) {
   EXPECT_GT(summary->rgbdFrames, 40u);
 }
 
+// A camera on a tilt unit nods while the route is followed: every RGB-D frame has its reading in
+// camera_tilt.txt, the readings sweep the nod's range as a triangle wave (the unit is fast enough),
+// and groundtruth.txt is the camera at its true tilt. A fixed camera writes no camera_tilt.txt.
+TEST(CaptureSession, NodsTheCameraAndRecordsItsTilt) {
+  const core::OccupancyGrid truth = test::twoRooms();
+  test::FakePlatform robot(truth, core::Pose::fromXYYaw(1.0, 1.0, 0.3), 5);
+  robot.addTiltUnit();
+  mapping::CaptureOptions o = fastOptions();
+  o.priorMap = truth;
+  o.captureTimeLimit = 30.0;
+  o.rgbdHz = 10.0;
+  o.nod = {true, glm::radians(0.0), glm::radians(30.0), 4.0};
+  const fs::path out = test::scratchDir() / "rec";
+  core::SilentProgress progress;
+  auto summary = mapping::runCapture(robot, o, out, progress);
+  ASSERT_TRUE(summary) << summary.message();
+  auto tilts = io::readTumList(out / "camera_tilt.txt");
+  ASSERT_TRUE(tilts) << tilts.message();
+  auto rgb = io::readTumList(out / "rgb.txt");
+  ASSERT_TRUE(rgb) << rgb.message();
+  ASSERT_EQ(tilts->size(), rgb->size());
+  double lo = 1e9, hi = -1e9, maxStep = 0.0;
+  for (std::size_t i = 0; i < tilts->size(); ++i) {
+    EXPECT_EQ((*tilts)[i].timestamp, (*rgb)[i].timestamp);
+    const double t = glm::degrees(std::stod((*tilts)[i].value)) - 0.01;  // the fake's reading offset
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+    if (i > 0) maxStep = std::max(maxStep, std::abs(t - (glm::degrees(std::stod((*tilts)[i - 1].value)) - 0.01)));
+  }
+  // 30 degrees up and back every 4 s is 15 degrees/s, under the unit's 20: the full sweep is reached.
+  EXPECT_NEAR(lo, 0.0, 0.5);
+  EXPECT_NEAR(hi, 30.0, 2.0);
+  EXPECT_LT(maxStep, 15.0 / 10.0 + 0.6);  // 10 frames/s
+  // The ground truth is at the true tilt, 0.01 degree under the reading.
+  auto gt = io::readTumTrajectory(out / "groundtruth.txt");
+  auto base = io::readTumTrajectory(out / "robot_groundtruth.txt");
+  ASSERT_TRUE(gt && base);
+  ASSERT_EQ(gt->size(), tilts->size());
+  const core::Pose mount = robot.calibration().rgbdMount;
+  for (std::size_t i = 0; i < gt->size(); i += 7) {
+    const double trueTilt = std::stod((*tilts)[i].value) - glm::radians(0.01);
+    const core::Pose expected = (*base)[i].pose * core::tiltedMount(mount, trueTilt);
+    EXPECT_LT(glm::degrees(core::Pose::rotationAngle((*gt)[i].pose, expected)), 1e-4) << i;
+  }
+  const nlohmann::json nod = readJson(out / "recording.json").at("camera_nod");
+  EXPECT_TRUE(nod.at("enabled").get<bool>());
+  EXPECT_DOUBLE_EQ(nod.at("high_deg").get<double>(), 30.0);
+
+  // Without a tilt unit (or with the nod off) there is no camera_tilt.txt.
+  test::FakePlatform fixed(truth, core::Pose::fromXYYaw(1.0, 1.0, 0.3), 5);
+  o.captureTimeLimit = 5.0;
+  const fs::path out2 = test::scratchDir() / "rec-fixed";
+  ASSERT_TRUE(mapping::runCapture(fixed, o, out2, progress));
+  EXPECT_FALSE(fs::exists(out2 / "camera_tilt.txt"));
+}
+
 TEST(CaptureSession, PriorMapWithoutWallsIsRefused) {
   core::OccupancyGrid empty(40, 40, 0.05, core::Pose::fromXYYaw(0, 0, 0));
   for (int y = 0; y < 40; ++y)

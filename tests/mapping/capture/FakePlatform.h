@@ -47,6 +47,19 @@ class FakePlatform final : public core::RobotPlatform {
     // Odometry: 2 % long, 1 degree per metre to the left.
     m_odom = m_odom * core::Pose::fromXYYaw(ds * 1.02, 0.0, dth + glm::radians(1.0) * std::abs(ds));
     m_time += dt;
+    if (m_cal.rgbdTilt.present) {
+      const double step = m_cal.rgbdTilt.rate * dt;
+      m_tilt += std::clamp(m_tiltCommand - m_tilt, -step, step);
+    }
+  }
+  // An exact tilt unit (-10..+50 degrees at 20 degrees/s, reading 0.01 degree off), off by default.
+  void addTiltUnit() { m_cal.rgbdTilt = {true, glm::radians(-10.0), glm::radians(50.0), glm::radians(20.0), 0.0}; }
+  void setCameraTilt(double t) override {
+    if (m_cal.rgbdTilt.present) m_tiltCommand = std::clamp(t, m_cal.rgbdTilt.min, m_cal.rgbdTilt.max);
+  }
+  double cameraTilt() const override { return m_cal.rgbdTilt.present ? m_tilt + glm::radians(0.01) : 0.0; }
+  std::optional<double> trueCameraTilt() const override {
+    return m_cal.rgbdTilt.present ? std::optional<double>(m_tilt) : std::nullopt;
   }
   core::Pose odometry() const override { return m_odom; }
   std::vector<core::LaserScan> scan() override {
@@ -83,6 +96,7 @@ class FakePlatform final : public core::RobotPlatform {
     f.timestamp = m_time;
     f.rgb = core::ImageU8(64, 48, 3, static_cast<std::uint8_t>(m_frames++ % 200));
     f.depth = core::ImageF(64, 48, 1, 2.0f);
+    if (m_cal.rgbdTilt.present) f.tilt = cameraTilt();
     return f;
   }
   core::Result<core::Panorama> capturePanorama() override {
@@ -99,6 +113,7 @@ class FakePlatform final : public core::RobotPlatform {
   double m_time = 0.0;
   int m_frames = 0;
   core::PlatformCalibration m_cal;
+  double m_tilt = 0.0, m_tiltCommand = 0.0;
   std::mt19937_64 m_rng;
 };
 

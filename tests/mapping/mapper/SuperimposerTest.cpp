@@ -144,3 +144,74 @@ TEST(Superimposer, RobotModeRestartsFromTheLocalisedPoseWhenNothingOverlapsTheKe
   EXPECT_EQ(r2->guessSource, "odometry");
   EXPECT_GT(r2->pointPairs, 500);
 }
+
+// A camera on a tilt unit nodding up to look at the upper walls (robot mode): the frames looking up
+// show no floor, so their pitch comes from the unit's reading, here biased by 0.4 degrees (backlash
+// of the unit, a mount off its calibration). With the tilt solved as a fourth unknown the walls and
+// the features hold each frame to its true tilt; without it the bias stays in the poses.
+TEST(Superimposer, RobotModeSolvesTheTiltOfACameraLookingUp) {
+  test::SyntheticRoom room;
+  auto field = mapping::LikelihoodField::create(room.grid());
+  ASSERT_TRUE(field) << field.message();
+  auto grid = std::make_shared<const mapping::LikelihoodField>(std::move(*field));
+  // Camera 0.1 m ahead of the base, 0.55 m up, pitched 10 degrees down at tilt 0.
+  const core::Pose mount = test::SyntheticRoom::lookAlong(
+      {0.1, 0.0, 0.55}, {std::cos(glm::radians(10.0)), 0.0, -std::sin(glm::radians(10.0))});
+  mapping::FloorDetectorOptions fo;
+  const double bias = glm::radians(0.4);
+  struct Run {
+    double maxTiltError = 0.0, maxUpTiltError = 0.0, rms = 0.0;  // degrees, degrees, metres
+    int upFrames = 0;
+  };
+  auto run = [&](bool solveTilt) {
+    mapping::Superimposer sup({}, grid);
+    Run out;
+    double sumSq = 0;
+    int n = 0;
+    for (int i = 0; i <= 30; ++i) {
+      // Driving west at 0.3 m/s (30 frames/s thinned to 10), nodding 0 -> 36 -> 0 degrees.
+      const double tilt = glm::radians(36.0) * (1.0 - std::abs(i - 15) / 15.0);
+      const core::Pose base = core::Pose::fromXYYaw(5.0 - 0.03 * i, 2.0 + 0.005 * i, glm::pi<double>());
+      const core::Pose truth = base * core::tiltedMount(mount, tilt);
+      core::ImageU8 rgb;
+      core::ImageF depth;
+      room.render(truth, 700 + i, rgb, depth);
+      const mapping::DepthFrame frame = mapping::prepareDepthFrame(depth, room.intrinsics);
+      fo.expectedUp = core::tiltedMount(mount, tilt).inverse().rotate({0.0, 0.0, 1.0});
+      auto floor = mapping::detectFloor(frame, fo);
+      // The reading is exact at rest (tilt 0), biased once the unit has moved.
+      const double reading = i == 0 ? tilt : tilt + bias;
+      auto r = sup.add(i, frame, mapping::extractFeatures(rgb, frame), base * core::tiltedMount(mount, reading),
+                       floor ? std::optional<mapping::FloorPlane>(*floor) : std::nullopt, solveTilt);
+      EXPECT_TRUE(r) << r.message();
+      if (!r) continue;
+      if (!floor) ++out.upFrames;
+      // The tilt error: the angle between the solved and true optical axes' elevations.
+      const glm::dvec3 zs = r->worldFromCamera.rotate({0.0, 0.0, 1.0}), zt = truth.rotate({0.0, 0.0, 1.0});
+      const double e = std::abs(glm::degrees(std::asin(std::clamp(zs.z, -1.0, 1.0)) - std::asin(std::clamp(zt.z, -1.0, 1.0))));
+      out.maxTiltError = std::max(out.maxTiltError, e);
+      if (!floor) out.maxUpTiltError = std::max(out.maxUpTiltError, e);
+      const double d = core::Pose::translationDistance(r->worldFromCamera, truth);
+      sumSq += d * d;
+      ++n;
+    }
+    out.rms = n ? std::sqrt(sumSq / n) : 1.0;
+    return out;
+  };
+  const Run solved = run(true), fixed = run(false);
+  std::printf("[ measured ] tilt reading biased 0.4 deg: max tilt error solved %.3f deg (%.3f without a floor, RMS %.4f m), "
+              "fixed %.3f deg (%.3f without a floor, RMS %.4f m); %d frames without a floor\n",
+              solved.maxTiltError, solved.maxUpTiltError, solved.rms, fixed.maxTiltError, fixed.maxUpTiltError, fixed.rms,
+              solved.upFrames);
+  // The nod's upper half shows no floor (it is what the tilt solve is for).
+  EXPECT_GE(solved.upFrames, 8);
+  // Without the solve the reading's bias is the error where no floor is seen.
+  EXPECT_GT(fixed.maxUpTiltError, 0.35);
+  // Solved: the walls' point-to-plane pairs span 2 m of height (0.15 degree is 5 mm at 2 m); where the
+  // floor is seen far off at a steep tilt the floor's own pitch is good to ~0.2 degree (the robot-mode
+  // test above), and solving the tilt there too does better.
+  EXPECT_LT(solved.maxUpTiltError, 0.15);
+  EXPECT_LT(solved.maxTiltError, 0.2);
+  EXPECT_LT(solved.maxTiltError, fixed.maxTiltError);
+  EXPECT_LT(solved.rms, 0.01);
+}

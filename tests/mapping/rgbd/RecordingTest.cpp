@@ -213,16 +213,20 @@ TEST(Recording, CaptureRecordingRoundTrip) {
   cal.maxSpeed = 0.45;
   cal.maxTurnRate = 0.8;
   cal.depthUnitsPerMetre = 1000.0;
+  cal.rgbdTilt = {true, -0.3, 0.8, 0.5, 0.0015};
   ASSERT_TRUE((*writer)->writeCalibration(cal).ok());
   std::vector<core::Pose> odo, truth;
+  // The camera is on a tilt unit: frame i is read at tilt 0.1 i and truly at 0.1 i + 0.001.
   for (int i = 0; i < 4; ++i) {
     core::RgbdFrame f;
     f.timestamp = 0.5 + i / 30.0;
     f.rgb = colour(64, 48, static_cast<std::uint8_t>(10 * i));
     f.depth = core::ImageF(64, 48, 1, 1.25f + 0.25f * i);
+    f.tilt = 0.1 * i;
     odo.push_back(core::Pose::fromXYYaw(1.0 + 0.1 * i, 2.0, 0.05 * i));
     truth.push_back(core::Pose::fromXYYaw(1.02 + 0.1 * i, 2.01, 0.05 * i + 0.01));
-    ASSERT_TRUE((*writer)->addRgbd(f, odo.back(), truth.back(), cal.rgbdMount, cal.depthUnitsPerMetre).ok());
+    ASSERT_TRUE(
+        (*writer)->addRgbd(f, odo.back(), truth.back(), cal.rgbdMount, cal.depthUnitsPerMetre, 0.1 * i + 0.001).ok());
   }
   core::Panorama pano;
   pano.timestamp = 0.5;
@@ -259,6 +263,11 @@ TEST(Recording, CaptureRecordingRoundTrip) {
   EXPECT_EQ(back->maxSpeed, 0.45);
   EXPECT_EQ(back->maxTurnRate, 0.8);
   EXPECT_EQ(back->depthUnitsPerMetre, 1000.0);
+  EXPECT_TRUE(back->rgbdTilt.present);
+  EXPECT_EQ(back->rgbdTilt.min, -0.3);
+  EXPECT_EQ(back->rgbdTilt.max, 0.8);
+  EXPECT_EQ(back->rgbdTilt.rate, 0.5);
+  EXPECT_EQ(back->rgbdTilt.encoderStep, 0.0015);
 
   auto rec = openRecording(dir);
   ASSERT_TRUE(rec.ok()) << rec.message();
@@ -275,8 +284,14 @@ TEST(Recording, CaptureRecordingRoundTrip) {
     const RecordingFrame& f = rec->frames[i];
     ASSERT_TRUE(f.odometryBase && f.groundTruthCamera);
     EXPECT_LT(core::Pose::translationDistance(*f.odometryBase, odo[i]), 1e-5);
-    EXPECT_LT(core::Pose::translationDistance(*f.groundTruthCamera, truth[i] * cal.rgbdMount), 1e-5);
-    EXPECT_LT(core::Pose::rotationAngle(*f.groundTruthCamera, truth[i] * cal.rgbdMount), 1e-6);
+    // Ground truth is the camera at its true tilt; the mapper's mount is at the reading.
+    const core::Pose trueCamera = truth[i] * core::tiltedMount(cal.rgbdMount, 0.1 * i + 0.001);
+    EXPECT_LT(core::Pose::translationDistance(*f.groundTruthCamera, trueCamera), 1e-5);
+    EXPECT_LT(core::Pose::rotationAngle(*f.groundTruthCamera, trueCamera), 1e-6);
+    ASSERT_TRUE(f.cameraTilt);
+    EXPECT_NEAR(*f.cameraTilt, 0.1 * i, 1e-9);
+    EXPECT_LT(core::Pose::rotationAngle(rec->mountAt(f), core::tiltedMount(cal.rgbdMount, 0.1 * i)), 1e-6);
+    if (i > 0) EXPECT_NEAR(core::Pose::rotationAngle(rec->mountAt(f), cal.rgbdMount), 0.1 * i, 1e-6);
     auto loaded = loadFrame(*rec, f);
     ASSERT_TRUE(loaded.ok()) << loaded.message();
     EXPECT_NEAR(loaded->depth.at(5, 5), 1.25 + 0.25 * i, 1e-3);  // 1000 units per metre
@@ -285,6 +300,22 @@ TEST(Recording, CaptureRecordingRoundTrip) {
   ASSERT_EQ(rec->panoramas.size(), 1u);
   EXPECT_EQ(rec->panoramas[0].image, dir / "panoramas" / "0.500000.png");
   EXPECT_LT(core::Pose::translationDistance(rec->panoramas[0].estimatedBase, odo[0]), 1e-5);
+
+  EXPECT_TRUE(rec->hasCameraTilt);
+  EXPECT_TRUE(rec->cameraTiltUnit.present);
+  // A tilt that is not a number is named with its file and timestamp.
+  {
+    std::ifstream tin(dir / "camera_tilt.txt");
+    std::string tilts((std::istreambuf_iterator<char>(tin)), std::istreambuf_iterator<char>());
+    const auto at = tilts.find("0.200000000");
+    ASSERT_NE(at, std::string::npos) << tilts;
+    writeText(dir / "camera_tilt.txt", tilts.substr(0, at) + "up" + tilts.substr(at + 11));
+    auto bad = openRecording(dir);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.message().find("camera_tilt.txt: entry at t = 0.566667: tilt 'up' is not an angle"), std::string::npos)
+        << bad.message();
+    writeText(dir / "camera_tilt.txt", tilts);
+  }
 
   // A broken field is named.
   std::ifstream in(dir / "calibration.json");

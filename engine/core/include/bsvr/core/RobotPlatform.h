@@ -6,6 +6,9 @@
 // Frames: the robot base frame is x forward, y left, z up, origin on the floor between the wheels.
 // Sensor mounts are Poses of the sensor frame in the base frame. A laser measures in its own xy-plane,
 // angles about its +z from its +x. The RGB-D camera frame is OpenCV's (x right, y down, z forward).
+// A camera tilt unit (optional, like a Kinect's motor or a servo) turns the RGB-D camera about its own
+// x axis (the axis through the optical centre, x right): the camera frame at tilt t is
+// tiltedMount(rgbdMount, t), positive t looking up.
 // The panorama camera frame is x forward, y left, z up; its equirectangular image has azimuth 0 (its
 // +x) at the image centre column, increasing to the left (towards +y), and elevation +90 deg at row 0.
 #pragma once
@@ -38,7 +41,23 @@ struct RgbdFrame {
   double timestamp = 0.0;
   ImageU8 rgb;    // RGB8
   ImageF depth;   // metres along the optical axis, 0 = no measurement
+  std::optional<double> tilt;  // the tilt unit's reading when taken (radians, + up); empty = fixed camera
 };
+
+// The RGB-D camera's tilt unit: travel limits and rate (radians, radians/s), and the encoder's step
+// (its readings are multiples of it; 0 = exact).
+struct CameraTiltUnit {
+  bool present = false;
+  double min = 0.0, max = 0.0;
+  double rate = 0.0;
+  double encoderStep = 0.0;
+};
+
+// The camera frame of a mount tilted by `tilt` radians about the camera's x axis (+ = up: the optical
+// axis, +z, turns towards -y).
+inline Pose tiltedMount(const Pose& mount, double tilt) {
+  return mount * Pose(glm::angleAxis(tilt, glm::dvec3(1.0, 0.0, 0.0)), glm::dvec3(0.0));
+}
 
 struct Panorama {
   double timestamp = 0.0;
@@ -48,6 +67,7 @@ struct Panorama {
 struct PlatformCalibration {
   CameraIntrinsics rgbd;          // colour and depth are registered (one intrinsics)
   Pose rgbdMount;                 // Camera_pos / Camera_rot: RGB-D camera frame in the base frame
+  CameraTiltUnit rgbdTilt;        // the camera's tilt unit, when it has one (rgbdMount is at tilt 0)
   Pose panoramaMount;             // 360-degree camera frame in the base frame
   std::vector<LaserScan> lasers;  // geometry only (mount, angles, ranges); `ranges` empty
   double maxSpeed = 0.3;          // m/s
@@ -69,10 +89,17 @@ class RobotPlatform {
   // One scan per laser, taken now.
   virtual std::vector<LaserScan> scan() = 0;
   virtual Result<RgbdFrame> captureRgbd() = 0;
+  // The camera tilt unit (calibration().rgbdTilt): commands a tilt, clamped to its travel; the unit
+  // moves towards it at its rate while the platform drives. Without a unit the command is ignored.
+  virtual void setCameraTilt(double /*radians*/) {}
+  // The tilt unit's encoder reading (0 without a unit).
+  virtual double cameraTilt() const { return 0.0; }
   virtual Result<Panorama> capturePanorama() = 0;
   // The true base pose in the map frame, where the platform knows it (a simulator); for evaluation
   // only — mapping algorithms must not use it to decide anything.
   virtual std::optional<Pose> truePose() const { return std::nullopt; }
+  // The true tilt of the camera, where the platform knows it; evaluation only, like truePose().
+  virtual std::optional<double> trueCameraTilt() const { return std::nullopt; }
 };
 
 }  // namespace bsvr::core

@@ -10,6 +10,7 @@
 
 #include "bsvr/core/CameraIntrinsics.h"
 #include "bsvr/core/Pose.h"
+#include "bsvr/core/RobotPlatform.h"
 
 namespace bsvr::sim {
 
@@ -84,6 +85,9 @@ struct SimOptions {
   // camera frame in the base frame, default 10 cm forward, 55 cm up, pitched down 10 degrees.
   core::CameraIntrinsics rgbd = core::CameraIntrinsics::pinhole(640, 480, 525.0, 525.0, 319.5, 239.5);
   core::Pose rgbdMount = defaultRgbdMount();
+  // The camera's tilt unit (a servo: travel relative to rgbdMount, + up; encoder of 4096 steps per
+  // turn, 0.088 degrees). The capture nods the camera with it to see the upper walls.
+  core::CameraTiltUnit rgbdTilt = defaultRgbdTilt();
   // 360-degree camera (x forward, y left, z up) on the mast.
   core::Pose panoramaMount = core::Pose::fromXYYaw(0.0, 0.0, 0.0, 1.2);
   int panoramaWidth = 4096;  // height = width / 2
@@ -92,6 +96,7 @@ struct SimOptions {
 
   static std::vector<LaserConfig> defaultLasers();  // front (+0.15, 0, 0.25) and rear (-0.15, 0, 0.25, yaw pi)
   static core::Pose defaultRgbdMount();
+  static core::CameraTiltUnit defaultRgbdTilt();  // -20 .. +45 degrees at 30 degrees/s
 };
 
 }  // namespace bsvr::sim

@@ -37,6 +37,11 @@ class SimulatedRobot final : public core::RobotPlatform {
   core::Result<core::RgbdFrame> captureRgbd() override;
   core::Result<core::Panorama> capturePanorama() override;
   std::optional<core::Pose> truePose() const override { return m_truePose; }
+  void setCameraTilt(double radians) override;
+  double cameraTilt() const override;
+  std::optional<double> trueCameraTilt() const override {
+    return m_calibration.rgbdTilt.present ? std::optional<double>(m_tilt) : std::nullopt;
+  }
 
   // --- simulator extras (not part of the platform) ---
   // True when the last drive() was stopped by contact with a wall (a bumper).
@@ -44,7 +49,7 @@ class SimulatedRobot final : public core::RobotPlatform {
   // Teleports the robot (truth only; odometry is not touched). Fails when the pose touches a wall.
   core::Status setTruePose(double x, double y, double yaw);
   // True camera poses in the building frame: truePose * mount.
-  core::Pose trueRgbdPose() const { return m_truePose * m_calibration.rgbdMount; }
+  core::Pose trueRgbdPose() const { return m_truePose * core::tiltedMount(m_calibration.rgbdMount, m_tilt); }
   core::Pose truePanoramaPose() const { return m_truePose * m_calibration.panoramaMount; }
   // The exact laser-height slice of the building (for tests and debugging views).
   const SegmentMap& laserGeometry(std::size_t laser = 0) const;
@@ -69,6 +74,7 @@ class SimulatedRobot final : public core::RobotPlatform {
   core::Pose m_truePose;
   core::Pose m_odometry;
   double m_time = 0.0;
+  double m_tilt = 0.0, m_tiltCommand = 0.0;  // radians, the tilt unit's true angle and its command
   bool m_bumped = false;
   std::mt19937_64 m_odometryRng, m_laserRng, m_depthRng;
   std::unique_ptr<Graphics> m_graphics;

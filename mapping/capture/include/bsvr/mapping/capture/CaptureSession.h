@@ -73,6 +73,18 @@ struct SlamOptions {
   double maxUnmatchedSeconds = 3.0;
 };
 
+// Nodding the RGB-D camera while following the route, where the platform has a tilt unit: a camera
+// 0.55 m up, pitched 10 degrees down, never sees a wall above ~1.5 m within the mapper's fusion range,
+// so the tilt sweeps between `low` and `high` (radians from the calibrated mount, + up; clamped to
+// the unit's travel) as a triangle wave of `period` seconds. The mapper solves each frame's tilt
+// from the recorded reading (camera_tilt.txt).
+struct CameraNodOptions {
+  bool enabled = true;
+  double low = 0.0;
+  double high = 45.0 * 3.14159265358979 / 180.0;
+  double period = 6.0;  // seconds
+};
+
 struct CaptureOptions {
   std::uint64_t seed = 1;           // the localiser's particle filter
   core::Pose initialPose;           // robot base pose at the start, in the map frame
@@ -86,6 +98,7 @@ struct CaptureOptions {
   double scanHz = 10.0;             // scans: mapping, localisation, recording
   double rgbdHz = 30.0;             // RGB-D frames recorded while following the route
   double panoramaEveryMetres = 2.0; // and one at every route node when panoramaAtNodes
+  CameraNodOptions nod;
   bool panoramaAtNodes = true;
   double explorationTimeLimit = 1800.0;  // seconds of platform time
   double captureTimeLimit = 0.0;    // seconds of route following; 0 = the whole route

@@ -7,7 +7,8 @@
 // groundtruth.txt (true camera optical-frame poses, TUM "t tx ty tz qx qy qz qw"), odometry.txt (the
 // robot base's own estimate from localisation), robot_groundtruth.txt (the true base pose),
 // scans.txt ("t sensor angle_min angle_increment range_min range_max n r0 r1 ..."), panoramas/<t>.png
-// with panoramas.txt ("t file tx ty tz qx qy qz qw", the robot base's estimated pose), and the
+// with panoramas.txt ("t file tx ty tz qx qy qz qw", the robot base's estimated pose), camera_tilt.txt
+// ("t tilt", radians, when the camera has a tilt unit: its reading per RGB frame), and the
 // files written once: calibration.json, grid.pgm + grid.yaml, route.json, recording.json.
 #pragma once
 #include <cstdio>
@@ -32,9 +33,11 @@ class RecordingWriter {
   RecordingWriter& operator=(const RecordingWriter&) = delete;
 
   // One RGB-D frame with the poses at its timestamp. trueBase empty = no ground truth (a real robot).
+  // A frame with a tilt reading (frame.tilt) also gets a line in camera_tilt.txt; the ground truth
+  // is the camera at trueTilt (the platform's true tilt), else at the reading.
   core::Status addRgbd(const core::RgbdFrame& frame, const core::Pose& estimatedBase,
                        const std::optional<core::Pose>& trueBase, const core::Pose& cameraMount,
-                       double depthUnitsPerMetre);
+                       double depthUnitsPerMetre, const std::optional<double>& trueTilt = std::nullopt);
   core::Status addScan(const core::LaserScan& scan);
   core::Status addPanorama(const core::Panorama& panorama, const core::Pose& estimatedBase);
   core::Status writeCalibration(const core::PlatformCalibration& calibration);
@@ -53,6 +56,7 @@ class RecordingWriter {
 
   std::filesystem::path m_dir;
   std::unique_ptr<List> m_rgb, m_depth, m_groundtruth, m_odometry, m_robotTruth, m_scans, m_panoramaList;
+  std::unique_ptr<List> m_tilt;  // camera_tilt.txt, made with the first tilted frame
   std::size_t m_rgbdFrames = 0;
   std::size_t m_panoramas = 0;
 };

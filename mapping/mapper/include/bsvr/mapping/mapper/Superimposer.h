@@ -15,7 +15,8 @@
 //
 // Robot mode solves x, y, yaw only: the camera pose is P(x, y, yaw) * L, with L the floor's
 // levelling transform (z, pitch and roll from the floor plane, FloorDetector) or, when the frame
-// shows no floor, those of the prior (odometry x mount). Handheld mode solves all six degrees of
+// shows no floor, those of the prior (odometry x mount); for a camera on a tilt unit, nodding up to
+// see the upper walls (often with no floor in view), its tilt is solved as a fourth unknown. Handheld mode solves all six degrees of
 // freedom (no odometry: TUM hand-held sequences, the HMD). The initial guess is the prior (odometry)
 // when given, else the feature RANSAC pose when it has enough inliers, else constant velocity.
 #pragma once
@@ -46,6 +47,7 @@ struct SuperimposeOptions {
   // the per-term mean squared errors.
   double priorWeight = 0.05;
   double priorSigmaXY = 0.02, priorSigmaYawDegrees = 0.5;
+  double priorSigmaTiltDegrees = 0.5;  // the tilt unit's reading (solveTilt): loose, the data decides
   // F_s: RANSAC on the pooled matches to every keyframe of the window.
   int ransacIterations = 200;
   double ransacThreshold = 0.03;  // metres
@@ -101,9 +103,13 @@ class Superimposer {
   // then unchanged except that the constant-velocity model coasts. In robot mode a frame with too
   // few correspondences (nothing in view overlaps the keyframes) is placed at the prior instead and
   // starts a new keyframe (guessSource says so).
+  // `solveTilt` (robot mode, a frame from a camera on a tilt unit): the camera's tilt about its own x
+  // axis is solved too, held loosely (priorSigmaTiltDegrees) to the guess's tilt — the floor's where
+  // the frame shows one, else the unit's reading; a floor seen far off at a steep tilt, or a unit with
+  // backlash, is only good to a few tenths of a degree, the walls and features in view to less.
   core::Result<SuperimposeResult> add(std::size_t frameIndex, const DepthFrame& depth,
                                       const std::vector<Feature>& features, const std::optional<core::Pose>& prior,
-                                      const std::optional<FloorPlane>& floor);
+                                      const std::optional<FloorPlane>& floor, bool solveTilt = false);
 
   // Makes a frame a keyframe at a known pose without solving (used when resuming from a checkpoint).
   void addKeyframe(std::size_t frameIndex, const DepthFrame& depth, const std::vector<Feature>& features,

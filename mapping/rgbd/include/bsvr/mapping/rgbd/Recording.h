@@ -1,7 +1,7 @@
 // mapping/rgbd: an RGB-D recording as the mapper reads it — a TUM-layout folder (rgb.txt, depth.txt,
 // optional groundtruth.txt) plus, for `bsvr capture` recordings, odometry.txt (the robot base's own
-// pose estimate per RGB frame), calibration.json (intrinsics, camera mount), grid.yaml and
-// panoramas.txt. Real sequences without calibration.json take intrinsics from the caller
+// pose estimate per RGB frame), calibration.json (intrinsics, camera mount, tilt unit), grid.yaml,
+// panoramas.txt and, for a camera on a tilt unit, camera_tilt.txt (its reading per RGB frame). Real sequences without calibration.json take intrinsics from the caller
 // (`--intrinsics`) or, for TUM benchmark folders, from the freiburg1/2/3 camera named in the folder
 // name (the benchmark's published calibration); which source was used is recorded in `intrinsicsSource`.
 // Frames are decoded one at a time (loadFrame), so a bad file costs one frame, not the run.
@@ -32,6 +32,7 @@ struct RecordingFrame {
   std::filesystem::path rgb, depth;
   std::optional<core::Pose> odometryBase;  // odometry.txt at this timestamp (robot base, map frame)
   std::optional<core::Pose> groundTruthCamera;  // groundtruth.txt associated (camera optical frame)
+  std::optional<double> cameraTilt;  // camera_tilt.txt: the tilt unit's reading (radians, + up)
 };
 
 struct RecordingPanorama {
@@ -48,6 +49,8 @@ struct RgbdRecording {
   bool hasCalibration = false;        // calibration.json was read: cameraMount/panoramaMount are real
   core::Pose cameraMount;             // Camera_pos/Camera_rot (optical frame in the robot base frame)
   core::Pose panoramaMount;
+  core::CameraTiltUnit cameraTiltUnit;  // calibration.json rgbd.tilt_unit, when the camera has one
+  bool hasCameraTilt = false;           // camera_tilt.txt gave frames a tilt reading
   std::vector<RecordingFrame> frames;  // sorted by timestamp; rgb/depth associated
   std::vector<RecordingPanorama> panoramas;
   std::optional<std::filesystem::path> gridYaml;  // grid.yaml when present
@@ -55,6 +58,11 @@ struct RgbdRecording {
   bool hasGroundTruth = false;
   // Frames dropped while reading the lists (e.g. timestamps out of order, unmatched rgb), with why.
   std::vector<std::string> warnings;
+
+  // The camera frame in the robot base frame for this frame: the mount at the frame's tilt reading.
+  core::Pose mountAt(const RecordingFrame& frame) const {
+    return frame.cameraTilt ? core::tiltedMount(cameraMount, *frame.cameraTilt) : cameraMount;
+  }
 };
 
 // Reads the lists and calibration (not the images). Fails with one clear message (file, line,
