@@ -306,24 +306,27 @@ struct DemoSettings {
   bool panoramaAtNodes = false;
   bool forwardPassOnly = true;
   double captureSeconds = 0.0;  // 0: no time limit
+  mapping::CameraNodOptions nod;  // the capture's default nod
   std::string describe() const {
     char buf[512];
     std::snprintf(buf, sizeof buf,
                   "capture: the building's own grid as the prior map (exploration skipped), %s, RGB-D at %.1f Hz, "
-                  "%d x %d panoramas every %.1f m%s",
+                  "%d x %d panoramas every %.1f m%s, the camera nodding %.0f-%.0f degrees every %.0f s",
                   captureSeconds > 0 ? ("the first " + std::to_string(static_cast<int>(captureSeconds)) +
                                         " s of the route from a fixed start in the meeting room")
                                            .c_str()
                   : forwardPassOnly ? "the route's forward pass (no reverse pass)"
                                     : "the whole route",
-                  rgbdHz, panoramaWidth, panoramaWidth / 2, panoramaEvery, panoramaAtNodes ? " and at every stop" : "");
+                  rgbdHz, panoramaWidth, panoramaWidth / 2, panoramaEvery, panoramaAtNodes ? " and at every stop" : "",
+                  glm::degrees(nod.low), glm::degrees(nod.high), nod.period);
     return buf;
   }
   std::string hashKey() const {
     std::ostringstream s;
     s << (start ? std::to_string(start->x) + "," + std::to_string(start->y) + "," + std::to_string(start->z) : "auto")
       << "|" << rgbdHz << "|" << panoramaWidth << "|" << panoramaEvery << "|" << panoramaAtNodes << "|"
-      << forwardPassOnly << "|" << captureSeconds;
+      << forwardPassOnly << "|" << captureSeconds << "|nod " << nod.enabled << "," << nod.low << "," << nod.high << ","
+      << nod.period;
     return s.str();
   }
 };
@@ -529,6 +532,7 @@ core::Result<StageResult> Demo::captureStage(StageProgress& progress) {
   options.panoramaEveryMetres = m_settings.panoramaEvery;
   options.panoramaAtNodes = m_settings.panoramaAtNodes;
   options.captureTimeLimit = m_settings.captureSeconds;
+  options.nod = m_settings.nod;
   options.software = std::string("bsvr ") + BSVR_VERSION + " (demo)";
   auto grid = io::readMapYaml(m_buildingDir / "grid.yaml");
   if (!grid) return grid.error();

@@ -246,6 +246,17 @@ core::Result<CoverageStats> evaluateCoverage(const core::Mesh& truth, const core
     return core::fail("{}: nanoflann: {}", fn, e.what());
   }
   const float r2 = static_cast<float>(o.coverageRadius * o.coverageRadius);
+  const bool banded = kind == SurfaceKind::Wall && o.bandHeight > 0 && o.wallMaxZ > o.wallMinZ;
+  if (banded) {
+    const int n = static_cast<int>(std::ceil((o.wallMaxZ - o.wallMinZ) / o.bandHeight - 1e-9));
+    for (int b = 0; b < n; ++b)
+      s.bands.push_back({o.wallMinZ + b * o.bandHeight, std::min(o.wallMaxZ, o.wallMinZ + (b + 1) * o.bandHeight)});
+  }
+  auto bandOf = [&](double z) -> CoverageStats::Band* {
+    if (s.bands.empty()) return nullptr;
+    const int b = std::clamp(static_cast<int>((z - o.wallMinZ) / o.bandHeight), 0, static_cast<int>(s.bands.size()) - 1);
+    return &s.bands[static_cast<std::size_t>(b)];
+  };
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const glm::dvec3& p = samples[i];
     if (truthGrid && !freeAt(*truthGrid, p + normals[i] * o.freeProbe) && !freeAt(*truthGrid, p - normals[i] * o.freeProbe)) {
@@ -253,6 +264,8 @@ core::Result<CoverageStats> evaluateCoverage(const core::Mesh& truth, const core
       continue;
     }
     ++s.samples;
+    CoverageStats::Band* band = bandOf(p.z);
+    if (band) ++band->samples;
     if (!tree) continue;
     const float q[3] = {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
     std::uint32_t idx = 0;
@@ -260,9 +273,14 @@ core::Result<CoverageStats> evaluateCoverage(const core::Mesh& truth, const core
     nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
     rs.init(&idx, &d2);
     tree->findNeighbors(rs, q, nanoflann::SearchParams(10));
-    if (rs.size() > 0 && d2 <= r2) ++s.covered;
+    if (rs.size() > 0 && d2 <= r2) {
+      ++s.covered;
+      if (band) ++band->covered;
+    }
   }
   s.share = s.samples ? static_cast<double>(s.covered) / static_cast<double>(s.samples) : 0.0;
+  for (CoverageStats::Band& b : s.bands)
+    b.share = b.samples ? static_cast<double>(b.covered) / static_cast<double>(b.samples) : 0.0;
   return s;
 }
 
@@ -361,7 +379,8 @@ std::string toJson(const MapEvalResult& r, int indent) {
                   {"sample_spacing", o.sampleSpacing},     {"seed", o.seed},
                   {"wall_max_tilt_deg", o.wallMaxTiltDeg}, {"wall_z", {o.wallMinZ, o.wallMaxZ}},
                   {"floor_max_tilt_deg", o.floorMaxTiltDeg}, {"floor_max_z", o.floorMaxZ},
-                  {"free_probe", o.freeProbe},             {"laser_height", o.laserHeight},
+                  {"free_probe", o.freeProbe},             {"band_height", o.bandHeight},
+                  {"laser_height", o.laserHeight},
                   {"laser_band", o.laserBand}};
   const DistanceStats& d = r.distance;
   j["distance"] = {{"unit", "m"},
@@ -380,8 +399,16 @@ std::string toJson(const MapEvalResult& r, int indent) {
                    {"within_2cm", d.within2cm},
                    {"within_5cm", d.within5cm}};
   auto cov = [](const CoverageStats& c) {
-    return json{{"samples", c.samples}, {"covered", c.covered}, {"share", c.share}, {"area_m2", c.area},
-                {"hidden", c.hidden}};
+    json j{{"samples", c.samples}, {"covered", c.covered}, {"share", c.share}, {"area_m2", c.area},
+           {"hidden", c.hidden}};
+    if (!c.bands.empty()) {
+      json bands = json::array();
+      for (const CoverageStats::Band& b : c.bands)
+        bands.push_back({{"z_min", b.zMin}, {"z_max", b.zMax}, {"samples", b.samples}, {"covered", b.covered},
+                         {"share", b.share}});
+      j["bands"] = std::move(bands);
+    }
+    return j;
   };
   j["coverage"] = {{"walls", cov(r.walls)}, {"floor", cov(r.floor)}};
   auto laser = [](const std::optional<LaserHeightStats>& l) {

@@ -194,6 +194,28 @@ TEST(MapEval, CoverageLosesTheMissingWallsShare) {
   const double expected = (2 * (L + W) - W + 2 * 0.03) / (2 * (L + W));
   EXPECT_NEAR(missing->share, expected, 0.004);
   EXPECT_LT(missing->share, 1 - W / (2 * (L + W)) + 0.006);
+
+  // Per height band: a map that stops at 1.5 m (a camera low down that never looks up) covers the
+  // bands below in full, the band 1.1-1.6 m for its lower 0.4 m (plus the coverage radius), and
+  // nothing above; the bands' samples add up to the total.
+  PointCloud low;
+  for (const glm::vec3& p : full.positions)
+    if (p.z <= 1.5f) low.positions.push_back(p);
+  auto banded = evaluateCoverage(room, low, SurfaceKind::Wall, nullptr);
+  ASSERT_TRUE(banded) << banded.message();
+  ASSERT_EQ(banded->bands.size(), 5u);  // 0.1-0.6-1.1-1.6-2.1-2.4 m
+  EXPECT_DOUBLE_EQ(banded->bands.back().zMin, 2.1);
+  EXPECT_DOUBLE_EQ(banded->bands.back().zMax, 2.4);
+  std::size_t sum = 0;
+  for (const auto& b : banded->bands) sum += b.samples;
+  EXPECT_EQ(sum, banded->samples);
+  EXPECT_GT(banded->bands[0].share, 0.999);
+  EXPECT_GT(banded->bands[1].share, 0.999);
+  EXPECT_NEAR(banded->bands[2].share, (0.4 + 0.03) / 0.5, 0.02);
+  EXPECT_EQ(banded->bands[3].covered, 0u);
+  EXPECT_EQ(banded->bands[4].covered, 0u);
+  auto floorBands = evaluateCoverage(room, full, SurfaceKind::Floor, nullptr);
+  EXPECT_TRUE(floorBands->bands.empty());  // bands are for walls
 }
 
 TEST(MapEval, FreeSpaceTestDropsTheOuterFaces) {

@@ -46,6 +46,7 @@ struct MapEvalOptions {
   double floorMaxTiltDeg = 10.0;  // floor: angle(normal, +z or -z) <= this
   double floorMaxZ = 0.05;        // metres; floor triangles have all vertices within |z| <= this
   double freeProbe = 0.10;        // metres along the normal to the Free-cell test (truth grid)
+  double bandHeight = 0.5;        // metres; wall coverage is also reported per band of this height
   double laserHeight = 0.25, laserBand = 0.04;  // metres
 };
 
@@ -70,6 +71,14 @@ struct CoverageStats {
   double share = 0.0;         // covered / samples (0 when there are none)
   double area = 0.0;          // m^2 of the selected faces, before the free-space test
   std::size_t hidden = 0;     // samples dropped by the free-space test
+  // Walls only: the counted samples split into height bands of MapEvalOptions::bandHeight from
+  // wallMinZ up (where the map is thin: the upper walls, seen only from far, or the lower ones).
+  struct Band {
+    double zMin = 0.0, zMax = 0.0;
+    std::size_t samples = 0, covered = 0;
+    double share = 0.0;
+  };
+  std::vector<Band> bands;
 };
 
 struct LaserHeightStats {
