@@ -104,6 +104,7 @@ struct EvalMapArgs {
   std::filesystem::path truth;   // `bsvr building generate` folder (truth.glb, grid.yaml)
   double maxDistance = 0.2;      // m, outlier cut of the cloud-to-mesh distance
   double coverageRadius = 0.03;  // m
+  std::optional<std::filesystem::path> uncovered;  // PLY of the wall and floor samples no point covers
 };
 int runEvalMap(const EvalMapArgs& args);
 

@@ -147,6 +147,9 @@ int main(int argc, char** argv) {
   evalMap->add_option("--coverage-radius", evm.coverageRadius, "a truth surface sample is covered by a point this close, m")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  evalMap->add_option("--uncovered", evm.uncovered,
+                      "write the wall (red) and floor (blue) samples that no map point covers to this PLY, to see "
+                      "where the map is missing (`bsvr render` shows it)");
 
   // map
   MapArgs mapArgs;

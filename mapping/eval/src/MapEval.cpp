@@ -266,7 +266,10 @@ core::Result<CoverageStats> evaluateCoverage(const core::Mesh& truth, const core
     ++s.samples;
     CoverageStats::Band* band = bandOf(p.z);
     if (band) ++band->samples;
-    if (!tree) continue;
+    if (!tree) {
+      if (o.keepUncovered) s.uncovered.emplace_back(p);
+      continue;
+    }
     const float q[3] = {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
     std::uint32_t idx = 0;
     float d2 = 0;
@@ -276,6 +279,8 @@ core::Result<CoverageStats> evaluateCoverage(const core::Mesh& truth, const core
     if (rs.size() > 0 && d2 <= r2) {
       ++s.covered;
       if (band) ++band->covered;
+    } else if (o.keepUncovered) {
+      s.uncovered.emplace_back(p);
     }
   }
   s.share = s.samples ? static_cast<double>(s.covered) / static_cast<double>(s.samples) : 0.0;

@@ -216,6 +216,14 @@ TEST(MapEval, CoverageLosesTheMissingWallsShare) {
   EXPECT_EQ(banded->bands[4].covered, 0u);
   auto floorBands = evaluateCoverage(room, full, SurfaceKind::Floor, nullptr);
   EXPECT_TRUE(floorBands->bands.empty());  // bands are for walls
+  // Where the map is missing: exactly the uncovered samples, all above the map's top.
+  MapEvalOptions keep;
+  keep.keepUncovered = true;
+  auto where = evaluateCoverage(room, low, SurfaceKind::Wall, nullptr, keep);
+  ASSERT_TRUE(where) << where.message();
+  EXPECT_TRUE(banded->uncovered.empty());  // only when asked for
+  ASSERT_EQ(where->uncovered.size(), where->samples - where->covered);
+  for (const glm::vec3& p : where->uncovered) ASSERT_GT(p.z, 1.5f + 0.029f);
 }
 
 TEST(MapEval, FreeSpaceTestDropsTheOuterFaces) {

@@ -47,6 +47,7 @@ struct MapEvalOptions {
   double floorMaxZ = 0.05;        // metres; floor triangles have all vertices within |z| <= this
   double freeProbe = 0.10;        // metres along the normal to the Free-cell test (truth grid)
   double bandHeight = 0.5;        // metres; wall coverage is also reported per band of this height
+  bool keepUncovered = false;     // CoverageStats::uncovered gets the counted samples no point covers
   double laserHeight = 0.25, laserBand = 0.04;  // metres
 };
 
@@ -79,6 +80,7 @@ struct CoverageStats {
     double share = 0.0;
   };
   std::vector<Band> bands;
+  std::vector<glm::vec3> uncovered;  // with MapEvalOptions::keepUncovered: where the map is missing
 };
 
 struct LaserHeightStats {
