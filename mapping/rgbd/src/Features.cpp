@@ -6,14 +6,50 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace bsvr::mapping {
 namespace {
 
-cv::Mat descriptorMat(const std::vector<Feature>& f) {
-  cv::Mat m(static_cast<int>(f.size()), 32, CV_8U);
-  for (std::size_t i = 0; i < f.size(); ++i) std::memcpy(m.ptr(static_cast<int>(i)), f[i].descriptor.data(), 32);
-  return m;
+// Brute-force Hamming matching (what cv::BFMatcher's knnMatch does, same tie rules: the lowest
+// index wins among equal distances), but with the distances of every pair computed once for both
+// directions of the cross-check and without OpenCV's per-pair dispatch: at 1000 x 1000 features
+// against a window of keyframes, BFMatcher was a fifth of the mapper's time.
+struct Descriptor64 {
+  std::uint64_t w[4];
+};
+struct RowBest {
+  int best = std::numeric_limits<int>::max(), second = std::numeric_limits<int>::max(), bestIdx = -1;
+};
+
+// popcnt where the CPU has it (runtime dispatch; the build targets baseline x86-64).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("popcnt", "default")))
+#endif
+void hammingBest(const Descriptor64* a, int na, const Descriptor64* b, int nb, RowBest* rows, int* colBest,
+                 int* colIdx) {
+  for (int i = 0; i < na; ++i) {
+    const Descriptor64 q = a[i];
+    RowBest r;
+    for (int j = 0; j < nb; ++j) {
+      const int d = __builtin_popcountll(q.w[0] ^ b[j].w[0]) + __builtin_popcountll(q.w[1] ^ b[j].w[1]) +
+                    __builtin_popcountll(q.w[2] ^ b[j].w[2]) + __builtin_popcountll(q.w[3] ^ b[j].w[3]);
+      if (d < r.second) {
+        if (d < r.best) {
+          r.second = r.best;
+          r.best = d;
+          r.bestIdx = j;
+        } else {
+          r.second = d;
+        }
+      }
+      if (d < colBest[j]) {
+        colBest[j] = d;
+        colIdx[j] = i;
+      }
+    }
+    rows[i] = r;
+  }
 }
 
 }  // namespace
@@ -60,20 +96,20 @@ std::vector<std::pair<int, int>> matchFeatures(const std::vector<Feature>& a, co
                                                const FeatureOptions& options) {
   std::vector<std::pair<int, int>> out;
   if (a.empty() || b.empty()) return out;
-  const cv::Mat da = descriptorMat(a), db = descriptorMat(b);
-  cv::BFMatcher matcher(cv::NORM_HAMMING, false);
-  std::vector<std::vector<cv::DMatch>> ab, ba;
-  matcher.knnMatch(da, db, ab, 2);
-  matcher.knnMatch(db, da, ba, 1);
-  for (const auto& m : ab) {
-    if (m.empty()) continue;
-    const cv::DMatch& best = m[0];
-    if (best.distance > static_cast<float>(options.maxHamming)) continue;
+  const auto na = static_cast<int>(a.size()), nb = static_cast<int>(b.size());
+  std::vector<Descriptor64> da(a.size()), db(b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) std::memcpy(da[i].w, a[i].descriptor.data(), 32);
+  for (std::size_t j = 0; j < b.size(); ++j) std::memcpy(db[j].w, b[j].descriptor.data(), 32);
+  std::vector<RowBest> rows(a.size());
+  std::vector<int> colBest(b.size(), std::numeric_limits<int>::max()), colIdx(b.size(), -1);
+  hammingBest(da.data(), na, db.data(), nb, rows.data(), colBest.data(), colIdx.data());
+  for (int i = 0; i < na; ++i) {
+    const RowBest& m = rows[static_cast<std::size_t>(i)];
+    if (m.best > options.maxHamming) continue;
     // Ratio test only where a second candidate exists (b may hold a single feature).
-    if (m.size() > 1 && !(best.distance < options.ratio * m[1].distance)) continue;
-    const auto& back = ba[best.trainIdx];
-    if (back.empty() || back[0].trainIdx != best.queryIdx) continue;
-    out.emplace_back(best.queryIdx, best.trainIdx);
+    if (nb > 1 && !(static_cast<float>(m.best) < options.ratio * static_cast<float>(m.second))) continue;
+    if (colIdx[static_cast<std::size_t>(m.bestIdx)] != i) continue;
+    out.emplace_back(i, m.bestIdx);
   }
   return out;
 }
