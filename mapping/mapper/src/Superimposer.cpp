@@ -46,6 +46,28 @@ struct Keyframe {
   }
 };
 
+// nanoflann result set for the nearest point closer than a bound: the same point as a 1-NN search
+// (strict "closer than", so the first one found wins a tie, as in KNNResultSet), but a tight bound
+// prunes most of the tree. The bound is the distance cut-off, or the distance to the previous
+// iteration's nearest point when that is smaller (the pose moved little, so it is still close).
+struct BoundedNearest {
+  float bound;
+  std::uint32_t index = 0;
+  bool found = false;
+  explicit BoundedNearest(float b) : bound(b) {}
+  std::size_t size() const { return found ? 1 : 0; }
+  bool full() const { return true; }
+  bool addPoint(float d2, std::uint32_t i) {
+    if (d2 < bound) {
+      bound = d2;
+      index = i;
+      found = true;
+    }
+    return true;
+  }
+  float worstDist() const { return bound; }
+};
+
 Eigen::Isometry3d toEigen(const core::Pose& p) {
   const glm::dquat& q = p.rotation();
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -323,17 +345,21 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
   auto solveFrom = [&](const Eigen::Isometry3d& start, SuperimposeResult& res,
                        Eigen::Isometry3d& out) -> std::optional<core::Error> {
   Eigen::Isometry3d pose = start;
+  // Per P_s sample: the target (index into `targets`) and point of its last nearest neighbour.
+  std::vector<int> prevTarget(pSample.size(), -1);
+  std::vector<std::uint32_t> prevIndex(pSample.size(), 0);
   for (int it = 0; it < o.maxIterations; ++it) {
     res.iterations = it + 1;
     const Eigen::Matrix3d r = pose.linear();
     const Eigen::Vector3d t = pose.translation();
-    Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n, n);
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    // Normal equations in all six coordinates (fixed size: no allocation per row), reduced to the
+    // solved ones below.
+    Eigen::Matrix<double, 6, 6> h6 = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> g6 = Eigen::Matrix<double, 6, 1>::Zero();
     auto accumulate = [&](const Eigen::Matrix<double, 1, 6>& j6, double residual, double weight) {
-      Eigen::RowVectorXd j(n);
-      for (int c = 0; c < n; ++c) j(c) = j6(cols[c]);
-      h.noalias() += weight * j.transpose() * j;
-      g.noalias() += weight * j.transpose() * residual;
+      const Eigen::Matrix<double, 6, 1> wj = weight * j6.transpose();
+      h6.noalias() += wj * j6;
+      g6.noalias() += wj * residual;
     };
     double sumF = 0, sumM = 0, sumP = 0;
     int nF = 0, nM = 0, nP = 0;
@@ -374,27 +400,33 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
       double r;
     };
     std::vector<PRes> pRes;
+    const float maxP2 = static_cast<float>(maxP * maxP);
     for (std::size_t si = 0; si < pSample.size(); ++si) {
       const Eigen::Vector3d pw = r * pSample[si] + t;
       const Eigen::Vector3d nw = r * pNormal[si];
       const float q[3] = {static_cast<float>(pw.x()), static_cast<float>(pw.y()), static_cast<float>(pw.z())};
-      double bestD2 = maxP * maxP;
-      const Keyframe* bestK = nullptr;
+      float bound = maxP2;
+      if (prevTarget[si] >= 0) {
+        // The previous nearest point bounds the search (with a margin for rounding: it must be found again).
+        const Eigen::Vector3f& pp = s.window[targets[static_cast<std::size_t>(prevTarget[si])]].points[prevIndex[si]];
+        const float d0 = q[0] - pp.x(), d1 = q[1] - pp.y(), d2 = q[2] - pp.z();
+        bound = std::min(maxP2, (d0 * d0 + d1 * d1 + d2 * d2) * (1.0f + 1e-5f) + 1e-12f);
+      }
+      int bestT = -1;
       std::uint32_t bestI = 0;
-      for (std::size_t ti : targets) {
-        const Keyframe& kf = s.window[ti];
-        std::uint32_t idx = 0;
-        float d2 = 0.0f;
-        nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
-        rs.init(&idx, &d2);
-        kf.tree->findNeighbors(rs, q, nanoflann::SearchParams(10));
-        if (rs.size() == 1 && d2 < bestD2) {
-          bestD2 = d2;
-          bestK = &kf;
-          bestI = idx;
+      for (std::size_t ti = 0; ti < targets.size(); ++ti) {
+        BoundedNearest rs(bound);
+        s.window[targets[ti]].tree->findNeighbors(rs, q, nanoflann::SearchParams(10));
+        if (rs.found) {
+          bound = rs.bound;
+          bestT = static_cast<int>(ti);
+          bestI = rs.index;
         }
       }
-      if (!bestK) continue;
+      prevTarget[si] = bestT;
+      prevIndex[si] = bestI;
+      if (bestT < 0) continue;
+      const Keyframe* bestK = &s.window[targets[static_cast<std::size_t>(bestT)]];
       const Eigen::Vector3d nq = bestK->normals[bestI].cast<double>();
       // Normals must agree: a thin wall's other side, or an edge's other face, is not this surface.
       if (nw.dot(nq) < cosNormal) continue;
@@ -459,6 +491,12 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
       tooFew = true;
       return core::fail("{}: frame {}: too few correspondences ({} point pairs, {} feature inliers)", kFn, frameIndex,
                         nP, nF);
+    }
+    Eigen::MatrixXd h(n, n);
+    Eigen::VectorXd g(n);
+    for (int a = 0; a < n; ++a) {
+      g(a) = g6(cols[a]);
+      for (int b = 0; b < n; ++b) h(a, b) = h6(cols[a], cols[b]);
     }
     // Levenberg damping keeps weakly constrained directions (a corridor, a blank wall) in place.
     const double trace = h.trace();

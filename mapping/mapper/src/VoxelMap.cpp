@@ -33,6 +33,15 @@ void VoxelMap::integrate(const DepthFrame& depth, const core::ImageU8& rgb, cons
   const glm::dvec3 t = pose.translation();
   const double inv = 1.0 / m_options.voxelSize;
   const int stride = std::max(1, m_options.pixelStride);
+  // Neighbouring pixels mostly fall into the same few voxels: a small direct-mapped cache of voxel
+  // addresses (stable in an unordered_map) skips most hash-map look-ups. The sums are added in the
+  // same order as without it.
+  constexpr int kCacheBits = 12;
+  struct CacheSlot {
+    std::uint64_t key = 0;
+    Voxel* voxel = nullptr;
+  };
+  std::vector<CacheSlot> cache(std::size_t{1} << kCacheBits);
   for (int y = 0; y < depth.height; y += stride)
     for (int x = 0; x < depth.width; x += stride) {
       const std::size_t i = depth.index(x, y);
@@ -42,7 +51,11 @@ void VoxelMap::integrate(const DepthFrame& depth, const core::ImageU8& rgb, cons
       const glm::dvec3 pw = r * pc + t;
       const glm::dvec3 nw = r * glm::dvec3(depth.normals[i]);
       const double fx = std::floor(pw.x * inv), fy = std::floor(pw.y * inv), fz = std::floor(pw.z * inv);
-      Voxel& v = m_voxels[pack(static_cast<std::int64_t>(fx), static_cast<std::int64_t>(fy), static_cast<std::int64_t>(fz))];
+      const std::uint64_t key =
+          pack(static_cast<std::int64_t>(fx), static_cast<std::int64_t>(fy), static_cast<std::int64_t>(fz));
+      CacheSlot& slot = cache[(key * 0x9E3779B97F4A7C15ULL) >> (64 - kCacheBits)];
+      if (slot.voxel == nullptr || slot.key != key) slot = {key, &m_voxels[key]};
+      Voxel& v = *slot.voxel;
       const double z2 = std::max(0.25, pc.z * pc.z);
       const float w = static_cast<float>(1.0 / (z2 * z2));
       v.sumW += w;
