@@ -348,6 +348,10 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
   // Per P_s sample: the target (index into `targets`) and point of its last nearest neighbour.
   std::vector<int> prevTarget(pSample.size(), -1);
   std::vector<std::uint32_t> prevIndex(pSample.size(), 0);
+  // Two phases: the wide P_s cut-off until the pose settles (or half the iterations), then the
+  // tight one until it settles again; only the second phase can end the loop, so every frame's
+  // result comes from the tight cut-off.
+  bool fine = false;
   for (int it = 0; it < o.maxIterations; ++it) {
     res.iterations = it + 1;
     const Eigen::Matrix3d r = pose.linear();
@@ -394,7 +398,7 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
         if (d < o.maxMapDistance) mRes.push_back({pw, std::max(0.0, d), {grad.x, grad.y}});
       }
     // P_s: nearest target point, point-to-plane.
-    const double maxP = it < o.maxIterations / 2 ? o.maxPointDistance : o.finalMaxPointDistance;
+    const double maxP = fine ? o.finalMaxPointDistance : o.maxPointDistance;
     struct PRes {
       Eigen::Vector3d pw, nq;
       double r;
@@ -508,7 +512,11 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
     Eigen::Matrix<double, 6, 1> delta = Eigen::Matrix<double, 6, 1>::Zero();
     for (int c = 0; c < n; ++c) delta(cols[c]) = dx(c);
     pose = applyIncrement(delta, pose);
-    if (delta.norm() < o.convergedStep) break;
+    if (delta.norm() < o.convergedStep) {
+      if (fine) break;
+      fine = true;
+    }
+    if (it + 1 >= o.maxIterations / 2) fine = true;
   }
   out = pose;
   return std::nullopt;

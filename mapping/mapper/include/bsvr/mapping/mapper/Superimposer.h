@@ -64,12 +64,12 @@ struct SuperimposeOptions {
   double maxNormalAngleDegrees = 30.0;
   double huber = 0.01;  // metres
   int maxIterations = 20;
-  double convergedStep = 1e-5;  // metres / radians
+  double convergedStep = 1e-4;  // metres / radians
   // Keyframes: window size, targets per frame, and the motion that makes a frame a keyframe.
   int window = 5, targets = 2;
   double keyframeDistance = 0.08;  // metres
   double keyframeAngleDegrees = 4.0;
-  int keyframeStride = 2;          // pixel stride of a keyframe's k-d tree cloud
+  int keyframeStride = 4;          // pixel stride of a keyframe's k-d tree cloud
   // A result this far from its initial guess is a failed match (the frame is skipped).
   double maxCorrection = 0.30;         // metres
   double maxCorrectionDegrees = 20.0;
