@@ -2,7 +2,8 @@
 // superimposed frame's points falling into a voxel: position, colour and normal, each weighted by
 // the depth noise model (Kinect-class sensors: sigma ~ z^2, so weight 1 / z^4 relative to 1 m).
 // Voxels live in a hash map keyed by their integer coordinates, so memory follows the surfaces
-// seen, not the building's volume. Integration order is the only thing that changes the floating
+// seen, not the building's volume: open addressing (one cache line per look-up) into an array
+// of voxels in the order they were first seen (a frame's voxels lie together). Integration order is the only thing that changes the floating
 // point sums, so one recording always gives the same map (a resumed run included).
 #pragma once
 #include <glm/vec3.hpp>
@@ -11,7 +12,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
-#include <unordered_map>
+#include <optional>
+#include <vector>
 
 #include "bsvr/core/Image.h"
 #include "bsvr/core/PointCloud.h"
@@ -56,7 +58,17 @@ class VoxelMap {
 
  private:
   VoxelMapOptions m_options;
-  std::unordered_map<std::uint64_t, Voxel> m_voxels;
+  struct Slot {
+    std::uint64_t key = kEmpty;
+    std::uint32_t index = 0;  // into m_voxels
+  };
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // no voxel key has the top bit set
+  std::uint32_t findOrAdd(std::uint64_t key);
+  std::optional<std::uint32_t> find(std::uint64_t key) const;
+  void rehash(std::size_t slots);
+  std::vector<Voxel> m_voxels;
+  std::vector<std::uint64_t> m_keys;  // of m_voxels, same order
+  std::vector<Slot> m_slots;          // linear probing, a power of two, at most half full
 };
 
 }  // namespace bsvr::mapping
