@@ -58,7 +58,7 @@ struct SuperimposeOptions {
   double maxMapDistance = 0.10;
   int mapBudget = 800;
   // P_s
-  int pointBudget = 3000;
+  int pointBudget = 2000;
   double maxPointDistance = 0.08;       // metres, first iterations
   double finalMaxPointDistance = 0.03;  // from the second half of the iterations on
   double maxNormalAngleDegrees = 30.0;
