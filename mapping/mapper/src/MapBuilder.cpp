@@ -9,6 +9,7 @@
 #include <fstream>
 #include <future>
 #include <memory>
+#include <mutex>
 
 #include "bsvr/core/Log.h"
 #include "bsvr/io/MapServer.h"
@@ -60,6 +61,27 @@ struct Prepared {
   LoadedFrame loaded;
   DepthFrame depth;
   std::vector<Feature> features;
+};
+
+// Depth frames handed back after fusion, for the next frames to fill: a fresh VGA DepthFrame is
+// ~8 MB of new pages (page faults and zeroing) on every frame.
+class DepthFramePool {
+ public:
+  DepthFrame take() {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    if (m_free.empty()) return {};
+    DepthFrame f = std::move(m_free.back());
+    m_free.pop_back();
+    return f;
+  }
+  void give(DepthFrame&& f) {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    if (m_free.size() < 4) m_free.push_back(std::move(f));
+  }
+
+ private:
+  std::mutex m_mutex;
+  std::vector<DepthFrame> m_free;
 };
 
 nlohmann::json timesJson(const StageTimes& t, std::size_t frames) {
@@ -132,6 +154,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
   std::vector<FrameState> states(report.frames);
   std::size_t next = 0;  // relative to `first`
 
+  DepthFramePool depthPool;
   auto prepare = [&](std::size_t rel, StageTimes& t) -> core::Result<Prepared> {
     const RecordingFrame& f = rec->frames[at(rel)];
     auto t0 = Clock::now();
@@ -141,7 +164,8 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     if (!loaded) return loaded.error();
     Prepared p;
     p.loaded = std::move(*loaded);
-    p.depth = prepareDepthFrame(p.loaded.depth, rec->intrinsics, options.depth);
+    p.depth = depthPool.take();
+    prepareDepthFrame(p.loaded.depth, rec->intrinsics, options.depth, p.depth);
     auto t2 = Clock::now();
     t.prepare += seconds(t1, t2);
     if (p.depth.usableCount == 0) return core::fail("{}: {}: no usable depth", kFn, f.depth.string());
@@ -319,10 +343,12 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     waitFuse();
     auto frameData = std::make_shared<Prepared>(std::move(*p));
     const core::Pose pose = r->worldFromCamera;
-    fusing = std::async(std::launch::async, [&voxels, frameData, pose]() {
+    fusing = std::async(std::launch::async, [&voxels, &depthPool, frameData, pose]() {
       const auto t = Clock::now();
       voxels.integrate(frameData->depth, frameData->loaded.rgb, pose);
-      return seconds(t, Clock::now());
+      const double s = seconds(t, Clock::now());
+      depthPool.give(std::move(frameData->depth));
+      return s;
     });
     progress.set(next + 1);
     if (options.checkpointEvery && (next + 1) % options.checkpointEvery == 0 && next + 1 < report.frames) {
