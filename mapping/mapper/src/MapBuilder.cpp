@@ -6,6 +6,7 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <fstream>
 #include <future>
 #include <memory>
@@ -260,15 +261,17 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     if (report.warnings.size() < 20) report.warnings.push_back(message);
     spdlog::warn("map: frame {} skipped: {}", at(rel), message);
   };
-  // Decoding and preparing frame k + 1 (PNG decode, points and normals, ORB) runs on a second
-  // thread while frame k is superimposed and fused: the two halves take similar time, and the
+  // Decoding and preparing the next frames (PNG decode, points and normals, ORB) runs on worker
+  // threads while frame k is superimposed and fused: two frames ahead, so that the decoding chain
+  // (as long as the superimposition) never waits for a core while the other stages run. The
   // preparation is a pure function of the frame, so the map does not depend on the overlap.
+  constexpr std::size_t kPrefetchAhead = 2;
   struct Prefetch {
     std::size_t rel = 0;
     StageTimes times;
     std::future<core::Result<Prepared>> result;
   };
-  std::optional<Prefetch> prefetch;
+  std::deque<Prefetch> prefetch;  // (a deque keeps its elements in place: the workers write `times`)
   std::future<double> fusing;  // seconds spent fusing the previous frame
   auto waitFuse = [&]() {
     if (fusing.valid()) report.times.fuse += fusing.get();
@@ -276,9 +279,9 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
   const auto loopStart = Clock::now();
   const std::size_t loopFirst = next;
   auto startPrefetch = [&](std::size_t rel) {
-    prefetch.emplace();
-    prefetch->rel = rel;
-    Prefetch* pf = &*prefetch;
+    prefetch.emplace_back();
+    Prefetch* pf = &prefetch.back();
+    pf->rel = rel;
     pf->result = std::async(std::launch::async, [&prepare, rel, pf]() { return prepare(rel, pf->times); });
   };
   for (; next < report.frames; ++next) {
@@ -286,17 +289,19 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     const std::size_t rel = next;
     const RecordingFrame& f = rec->frames[at(rel)];
     std::optional<core::Result<Prepared>> prepared;
-    if (prefetch && prefetch->rel == rel) {
-      prepared.emplace(prefetch->result.get());
-      report.times.load += prefetch->times.load;
-      report.times.prepare += prefetch->times.prepare;
-      report.times.features += prefetch->times.features;
-      prefetch.reset();
+    if (!prefetch.empty() && prefetch.front().rel == rel) {
+      prepared.emplace(prefetch.front().result.get());
+      report.times.load += prefetch.front().times.load;
+      report.times.prepare += prefetch.front().times.prepare;
+      report.times.features += prefetch.front().times.features;
+      prefetch.pop_front();
     } else {
-      prefetch.reset();  // (waits for a stale one)
+      prefetch.clear();  // (waits for stale ones)
       prepared.emplace(prepare(rel, report.times));
     }
-    if (rel + 1 < report.frames) startPrefetch(rel + 1);
+    for (std::size_t ahead = prefetch.empty() ? rel + 1 : prefetch.back().rel + 1;
+         prefetch.size() < kPrefetchAhead && ahead < report.frames; ++ahead)
+      startPrefetch(ahead);
     auto& p = *prepared;
     if (!p) {
       const std::string m = p.message();
@@ -358,7 +363,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
       --next;
     }
   }
-  prefetch.reset();
+  prefetch.clear();
   waitFuse();
   report.frameLoopSeconds = seconds(loopStart, Clock::now());
   if (progress.cancelled()) {
