@@ -440,7 +440,12 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
     res.featureInliers = static_cast<int>(fRes.size());
     res.mapPairs = static_cast<int>(mRes.size());
     res.pointPairs = static_cast<int>(pRes.size());
-    const double wF = fRes.empty() ? 0.0 : o.featureWeight / (3.0 * fRes.size());
+    // Each term is a mean, so a handful of feature inliers (motion blur, a fast turn: often a wrong
+    // RANSAC consensus) would pull as hard as a thousand: below weakFeatureInliers the feature term
+    // weighs in proportion to its inliers.
+    const double featureTrust =
+        std::min(1.0, static_cast<double>(fRes.size()) / std::max(1, o.weakFeatureInliers));
+    const double wF = fRes.empty() ? 0.0 : featureTrust * o.featureWeight / (3.0 * fRes.size());
     const double wM = mRes.empty() ? 0.0 : o.mapWeight / mRes.size();
     const double wP = pRes.empty() ? 0.0 : o.pointWeight / pRes.size();
     for (const FRes& f : fRes) {
