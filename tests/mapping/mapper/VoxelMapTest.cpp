@@ -2,6 +2,8 @@
 // depth noise), colours and normals are averaged, and a checkpoint round trip is exact.
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include "SyntheticRoom.h"
 #include "TestSupport.h"
 #include "bsvr/mapping/mapper/VoxelMap.h"
@@ -63,4 +65,42 @@ TEST(VoxelMap, FusedPointsLieOnTheSurfacesAndACheckpointRoundTripIsExact) {
   auto bad = back.load(path);
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.message().find("voxels.bin"), std::string::npos) << bad.message();
+}
+
+// The hash table grows while integrating and is rebuilt on load: a map continued from a checkpoint
+// must equal one that was never saved, voxel for voxel and bit for bit.
+TEST(VoxelMap, AMapContinuedFromACheckpointEqualsOneNeverSaved) {
+  test::SyntheticRoom room;
+  room.depthNoise = 0.0005;
+  mapping::VoxelMapOptions vo;
+  vo.pixelStride = 1;
+  vo.minObservations = 1;
+  mapping::VoxelMap straight(vo);
+  std::optional<mapping::VoxelMap> resumed;
+  const auto path = test::scratchDir() / "voxels-continued.bin";
+  for (int i = 0; i < 4; ++i) {
+    const core::Pose pose = test::SyntheticRoom::lookAlong({3.2 - 0.2 * i, 2.6, 1.2}, {-1.0, 0.2 * i - 0.3, -0.2});
+    core::ImageU8 rgb;
+    core::ImageF depth;
+    room.render(pose, 11 + i, rgb, depth);
+    const mapping::DepthFrame frame = mapping::prepareDepthFrame(depth, room.intrinsics);
+    straight.integrate(frame, rgb, pose);
+    if (resumed) resumed->integrate(frame, rgb, pose);
+    if (i == 1) {
+      ASSERT_TRUE(straight.save(path));
+      resumed.emplace(vo);
+      ASSERT_TRUE(resumed->load(path));
+      ASSERT_EQ(resumed->voxelCount(), straight.voxelCount());
+    }
+  }
+  std::printf("[ measured ] %zu voxels\n", straight.voxelCount());
+  ASSERT_GT(straight.voxelCount(), 40000u);  // past the table's first growth (32768 voxels)
+  ASSERT_EQ(resumed->voxelCount(), straight.voxelCount());
+  const core::PointCloud a = straight.extract(), b = resumed->extract();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.positions[i], b.positions[i]);
+    ASSERT_EQ(a.colors[i], b.colors[i]);
+    ASSERT_EQ(a.normals[i], b.normals[i]);
+  }
 }
