@@ -6,9 +6,11 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <fstream>
 #include <future>
 #include <memory>
+#include <mutex>
 
 #include "bsvr/core/Log.h"
 #include "bsvr/io/MapServer.h"
@@ -60,6 +62,27 @@ struct Prepared {
   LoadedFrame loaded;
   DepthFrame depth;
   std::vector<Feature> features;
+};
+
+// Depth frames handed back after fusion, for the next frames to fill: a fresh VGA DepthFrame is
+// ~8 MB of new pages (page faults and zeroing) on every frame.
+class DepthFramePool {
+ public:
+  DepthFrame take() {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    if (m_free.empty()) return {};
+    DepthFrame f = std::move(m_free.back());
+    m_free.pop_back();
+    return f;
+  }
+  void give(DepthFrame&& f) {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    if (m_free.size() < 4) m_free.push_back(std::move(f));
+  }
+
+ private:
+  std::mutex m_mutex;
+  std::vector<DepthFrame> m_free;
 };
 
 nlohmann::json timesJson(const StageTimes& t, std::size_t frames) {
@@ -132,6 +155,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
   std::vector<FrameState> states(report.frames);
   std::size_t next = 0;  // relative to `first`
 
+  DepthFramePool depthPool;
   auto prepare = [&](std::size_t rel, StageTimes& t) -> core::Result<Prepared> {
     const RecordingFrame& f = rec->frames[at(rel)];
     auto t0 = Clock::now();
@@ -141,7 +165,8 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     if (!loaded) return loaded.error();
     Prepared p;
     p.loaded = std::move(*loaded);
-    p.depth = prepareDepthFrame(p.loaded.depth, rec->intrinsics, options.depth);
+    p.depth = depthPool.take();
+    prepareDepthFrame(p.loaded.depth, rec->intrinsics, options.depth, p.depth);
     auto t2 = Clock::now();
     t.prepare += seconds(t1, t2);
     if (p.depth.usableCount == 0) return core::fail("{}: {}: no usable depth", kFn, f.depth.string());
@@ -236,15 +261,17 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     if (report.warnings.size() < 20) report.warnings.push_back(message);
     spdlog::warn("map: frame {} skipped: {}", at(rel), message);
   };
-  // Decoding and preparing frame k + 1 (PNG decode, points and normals, ORB) runs on a second
-  // thread while frame k is superimposed and fused: the two halves take similar time, and the
+  // Decoding and preparing the next frames (PNG decode, points and normals, ORB) runs on worker
+  // threads while frame k is superimposed and fused: two frames ahead, so that the decoding chain
+  // (as long as the superimposition) never waits for a core while the other stages run. The
   // preparation is a pure function of the frame, so the map does not depend on the overlap.
+  constexpr std::size_t kPrefetchAhead = 2;
   struct Prefetch {
     std::size_t rel = 0;
     StageTimes times;
     std::future<core::Result<Prepared>> result;
   };
-  std::optional<Prefetch> prefetch;
+  std::deque<Prefetch> prefetch;  // (a deque keeps its elements in place: the workers write `times`)
   std::future<double> fusing;  // seconds spent fusing the previous frame
   auto waitFuse = [&]() {
     if (fusing.valid()) report.times.fuse += fusing.get();
@@ -252,9 +279,9 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
   const auto loopStart = Clock::now();
   const std::size_t loopFirst = next;
   auto startPrefetch = [&](std::size_t rel) {
-    prefetch.emplace();
-    prefetch->rel = rel;
-    Prefetch* pf = &*prefetch;
+    prefetch.emplace_back();
+    Prefetch* pf = &prefetch.back();
+    pf->rel = rel;
     pf->result = std::async(std::launch::async, [&prepare, rel, pf]() { return prepare(rel, pf->times); });
   };
   for (; next < report.frames; ++next) {
@@ -262,17 +289,19 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     const std::size_t rel = next;
     const RecordingFrame& f = rec->frames[at(rel)];
     std::optional<core::Result<Prepared>> prepared;
-    if (prefetch && prefetch->rel == rel) {
-      prepared.emplace(prefetch->result.get());
-      report.times.load += prefetch->times.load;
-      report.times.prepare += prefetch->times.prepare;
-      report.times.features += prefetch->times.features;
-      prefetch.reset();
+    if (!prefetch.empty() && prefetch.front().rel == rel) {
+      prepared.emplace(prefetch.front().result.get());
+      report.times.load += prefetch.front().times.load;
+      report.times.prepare += prefetch.front().times.prepare;
+      report.times.features += prefetch.front().times.features;
+      prefetch.pop_front();
     } else {
-      prefetch.reset();  // (waits for a stale one)
+      prefetch.clear();  // (waits for stale ones)
       prepared.emplace(prepare(rel, report.times));
     }
-    if (rel + 1 < report.frames) startPrefetch(rel + 1);
+    for (std::size_t ahead = prefetch.empty() ? rel + 1 : prefetch.back().rel + 1;
+         prefetch.size() < kPrefetchAhead && ahead < report.frames; ++ahead)
+      startPrefetch(ahead);
     auto& p = *prepared;
     if (!p) {
       const std::string m = p.message();
@@ -320,10 +349,12 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
     waitFuse();
     auto frameData = std::make_shared<Prepared>(std::move(*p));
     const core::Pose pose = r->worldFromCamera;
-    fusing = std::async(std::launch::async, [&voxels, frameData, pose]() {
+    fusing = std::async(std::launch::async, [&voxels, &depthPool, frameData, pose]() {
       const auto t = Clock::now();
       voxels.integrate(frameData->depth, frameData->loaded.rgb, pose);
-      return seconds(t, Clock::now());
+      const double s = seconds(t, Clock::now());
+      depthPool.give(std::move(frameData->depth));
+      return s;
     });
     progress.set(next + 1);
     if (options.checkpointEvery && (next + 1) % options.checkpointEvery == 0 && next + 1 < report.frames) {
@@ -333,7 +364,7 @@ core::Result<MapReport> buildMap(const fs::path& recordingDir, const fs::path& o
       --next;
     }
   }
-  prefetch.reset();
+  prefetch.clear();
   waitFuse();
   report.frameLoopSeconds = seconds(loopStart, Clock::now());
   if (progress.cancelled()) {

@@ -46,6 +46,28 @@ struct Keyframe {
   }
 };
 
+// nanoflann result set for the nearest point closer than a bound: the same point as a 1-NN search
+// (strict "closer than", so the first one found wins a tie, as in KNNResultSet), but a tight bound
+// prunes most of the tree. The bound is the distance cut-off, or the distance to the previous
+// iteration's nearest point when that is smaller (the pose moved little, so it is still close).
+struct BoundedNearest {
+  float bound;
+  std::uint32_t index = 0;
+  bool found = false;
+  explicit BoundedNearest(float b) : bound(b) {}
+  std::size_t size() const { return found ? 1 : 0; }
+  bool full() const { return true; }
+  bool addPoint(float d2, std::uint32_t i) {
+    if (d2 < bound) {
+      bound = d2;
+      index = i;
+      found = true;
+    }
+    return true;
+  }
+  float worstDist() const { return bound; }
+};
+
 Eigen::Isometry3d toEigen(const core::Pose& p) {
   const glm::dquat& q = p.rotation();
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -343,20 +365,30 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
   auto solveFrom = [&](const Eigen::Isometry3d& start, SuperimposeResult& res,
                        Eigen::Isometry3d& out) -> std::optional<core::Error> {
   Eigen::Isometry3d pose = start;
+  // Per P_s sample: the target (index into `targets`) and point of its last nearest neighbour.
+  std::vector<int> prevTarget(pSample.size(), -1);
+  std::vector<std::uint32_t> prevIndex(pSample.size(), 0);
+  // Two phases: the wide P_s cut-off until the pose settles (or half the iterations), then the
+  // tight one until it settles again; only the second phase can end the loop, so every frame's
+  // result comes from the tight cut-off.
+  bool fine = false;
   for (int it = 0; it < o.maxIterations; ++it) {
     res.iterations = it + 1;
     const Eigen::Matrix3d r = pose.linear();
     const Eigen::Vector3d t = pose.translation();
-    Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n, n);
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
     const Eigen::Matrix<double, 6, Eigen::Dynamic> basis = basisAt(pose);
+    // Normal equations in all six coordinates (fixed size: no allocation per row), reduced to the
+    // solved ones below.
+    Eigen::Matrix<double, 6, 6> h6 = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> g6 = Eigen::Matrix<double, 6, 1>::Zero();
     auto accumulate = [&](const Eigen::Matrix<double, 1, 6>& j6, double residual, double weight) {
-      const Eigen::RowVectorXd j = j6 * basis;
-      h.noalias() += weight * j.transpose() * j;
-      g.noalias() += weight * j.transpose() * residual;
+      const Eigen::Matrix<double, 6, 1> wj = weight * j6.transpose();
+      h6.noalias() += wj * j6;
+      g6.noalias() += wj * residual;
     };
     double sumF = 0, sumM = 0, sumP = 0;
     int nF = 0, nM = 0, nP = 0;
+    std::optional<double> tiltPrior;  // the tilt prior's residual, when there is one
 
     // F_s (the inliers), point-to-point, three rows each.
     struct FRes {
@@ -388,33 +420,39 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
         if (d < o.maxMapDistance) mRes.push_back({pw, std::max(0.0, d), {grad.x, grad.y}});
       }
     // P_s: nearest target point, point-to-plane.
-    const double maxP = it < o.maxIterations / 2 ? o.maxPointDistance : o.finalMaxPointDistance;
+    const double maxP = fine ? o.finalMaxPointDistance : o.maxPointDistance;
     struct PRes {
       Eigen::Vector3d pw, nq;
       double r;
     };
     std::vector<PRes> pRes;
+    const float maxP2 = static_cast<float>(maxP * maxP);
     for (std::size_t si = 0; si < pSample.size(); ++si) {
       const Eigen::Vector3d pw = r * pSample[si] + t;
       const Eigen::Vector3d nw = r * pNormal[si];
       const float q[3] = {static_cast<float>(pw.x()), static_cast<float>(pw.y()), static_cast<float>(pw.z())};
-      double bestD2 = maxP * maxP;
-      const Keyframe* bestK = nullptr;
+      float bound = maxP2;
+      if (prevTarget[si] >= 0) {
+        // The previous nearest point bounds the search (with a margin for rounding: it must be found again).
+        const Eigen::Vector3f& pp = s.window[targets[static_cast<std::size_t>(prevTarget[si])]].points[prevIndex[si]];
+        const float d0 = q[0] - pp.x(), d1 = q[1] - pp.y(), d2 = q[2] - pp.z();
+        bound = std::min(maxP2, (d0 * d0 + d1 * d1 + d2 * d2) * (1.0f + 1e-5f) + 1e-12f);
+      }
+      int bestT = -1;
       std::uint32_t bestI = 0;
-      for (std::size_t ti : targets) {
-        const Keyframe& kf = s.window[ti];
-        std::uint32_t idx = 0;
-        float d2 = 0.0f;
-        nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
-        rs.init(&idx, &d2);
-        kf.tree->findNeighbors(rs, q, nanoflann::SearchParams(10));
-        if (rs.size() == 1 && d2 < bestD2) {
-          bestD2 = d2;
-          bestK = &kf;
-          bestI = idx;
+      for (std::size_t ti = 0; ti < targets.size(); ++ti) {
+        BoundedNearest rs(bound);
+        s.window[targets[ti]].tree->findNeighbors(rs, q, nanoflann::SearchParams(10));
+        if (rs.found) {
+          bound = rs.bound;
+          bestT = static_cast<int>(ti);
+          bestI = rs.index;
         }
       }
-      if (!bestK) continue;
+      prevTarget[si] = bestT;
+      prevIndex[si] = bestI;
+      if (bestT < 0) continue;
+      const Keyframe* bestK = &s.window[targets[static_cast<std::size_t>(bestT)]];
       const Eigen::Vector3d nq = bestK->normals[bestI].cast<double>();
       // Normals must agree: a thin wall's other side, or an edge's other face, is not this surface.
       if (nw.dot(nq) < cosNormal) continue;
@@ -424,7 +462,12 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
     res.featureInliers = static_cast<int>(fRes.size());
     res.mapPairs = static_cast<int>(mRes.size());
     res.pointPairs = static_cast<int>(pRes.size());
-    const double wF = fRes.empty() ? 0.0 : o.featureWeight / (3.0 * fRes.size());
+    // Each term is a mean, so a handful of feature inliers (motion blur, a fast turn: often a wrong
+    // RANSAC consensus) would pull as hard as a thousand: below weakFeatureInliers the feature term
+    // weighs in proportion to its inliers.
+    const double featureTrust =
+        std::min(1.0, static_cast<double>(fRes.size()) / std::max(1, o.weakFeatureInliers));
+    const double wF = fRes.empty() ? 0.0 : featureTrust * o.featureWeight / (3.0 * fRes.size());
     const double wM = mRes.empty() ? 0.0 : o.mapWeight / mRes.size();
     const double wP = pRes.empty() ? 0.0 : o.pointWeight / pRes.size();
     for (const FRes& f : fRes) {
@@ -474,9 +517,7 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
       if (tilt) {  // the guess's tilt (the floor's, else the unit's reading): the angle about the camera's x axis
         const Eigen::AngleAxisd aa(dr);
         const double dtilt = aa.angle() * aa.axis().dot(r.col(0));
-        const Eigen::RowVectorXd jt = Eigen::RowVectorXd::Unit(n, 3) * tiltLever;
-        h.noalias() += o.priorWeight * jt.transpose() * jt;
-        g.noalias() += o.priorWeight * jt.transpose() * (tiltLever * dtilt);
+        tiltPrior = tiltLever * dtilt;  // (in the solved coordinates: added after the reduction below)
       }
     }
     res.rmsFeature = nF ? std::sqrt(sumF / nF) : 0.0;
@@ -487,6 +528,13 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
       return core::fail("{}: frame {}: too few correspondences ({} point pairs, {} feature inliers)", kFn, frameIndex,
                         nP, nF);
     }
+    Eigen::MatrixXd h = basis.transpose() * h6 * basis;
+    Eigen::VectorXd g = basis.transpose() * g6;
+    if (tiltPrior) {
+      const Eigen::RowVectorXd jt = Eigen::RowVectorXd::Unit(n, 3) * tiltLever;
+      h.noalias() += o.priorWeight * jt.transpose() * jt;
+      g.noalias() += o.priorWeight * jt.transpose() * *tiltPrior;
+    }
     // Levenberg damping keeps weakly constrained directions (a corridor, a blank wall) in place.
     const double trace = h.trace();
     for (int c = 0; c < n; ++c) h(c, c) += 1e-6 * trace / n + 1e-12;
@@ -496,7 +544,11 @@ core::Result<SuperimposeResult> Superimposer::add(std::size_t frameIndex, const 
     }
     const Eigen::Matrix<double, 6, 1> delta = basis * dx;
     pose = applyIncrement(delta, pose);
-    if (delta.norm() < o.convergedStep) break;
+    if (delta.norm() < o.convergedStep) {
+      if (fine) break;
+      fine = true;
+    }
+    if (it + 1 >= o.maxIterations / 2) fine = true;
   }
   out = pose;
   return std::nullopt;

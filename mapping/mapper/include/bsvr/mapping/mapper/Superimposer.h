@@ -11,7 +11,8 @@
 // Target frames are the keyframes of a short window that share the most RANSAC-inlier feature
 // matches with the new frame (else the latest keyframe). Correspondences are re-found at the
 // current estimate and the weighted sum (each term normalised by its count, Huber-weighted) is
-// minimised by Gauss-Newton, iterating until the update is tiny or maxIterations (steps 3-5).
+// minimised by Gauss-Newton (steps 3-5) in two phases — with the wide P_s cut-off until the update is
+// tiny, then with the tight one until it is tiny again — within maxIterations.
 //
 // Robot mode solves x, y, yaw only: the camera pose is P(x, y, yaw) * L, with L the floor's
 // levelling transform (z, pitch and roll from the floor plane, FloorDetector) or, when the frame
@@ -60,18 +61,18 @@ struct SuperimposeOptions {
   double maxMapDistance = 0.10;
   int mapBudget = 800;
   // P_s
-  int pointBudget = 3000;
+  int pointBudget = 2000;
   double maxPointDistance = 0.08;       // metres, first iterations
   double finalMaxPointDistance = 0.03;  // from the second half of the iterations on
   double maxNormalAngleDegrees = 30.0;
   double huber = 0.01;  // metres
   int maxIterations = 20;
-  double convergedStep = 1e-5;  // metres / radians
+  double convergedStep = 1e-4;  // metres / radians
   // Keyframes: window size, targets per frame, and the motion that makes a frame a keyframe.
   int window = 5, targets = 2;
   double keyframeDistance = 0.08;  // metres
   double keyframeAngleDegrees = 4.0;
-  int keyframeStride = 2;          // pixel stride of a keyframe's k-d tree cloud
+  int keyframeStride = 4;          // pixel stride of a keyframe's k-d tree cloud
   // A result this far from its initial guess is a failed match (the frame is skipped).
   double maxCorrection = 0.30;         // metres
   double maxCorrectionDegrees = 20.0;
