@@ -86,6 +86,26 @@ bool freeAt(const core::OccupancyGrid& grid, const glm::dvec3& p) {
   return grid.worldToCell({p.x, p.y}, x, y) && grid.state(x, y) == core::CellState::Free;
 }
 
+// A face at p looks into free space along d when the cell `probe` metres away is Free and no
+// Occupied cell lies on the way, the face's own cell excepted (a wall face inside a cell belongs to
+// it). Without the walk, the outer face of a wall exactly `probe` thick would probe to the inner
+// face's cell boundary and count as seen from the room whenever rounding puts it on the free side.
+bool facesFreeSpace(const core::OccupancyGrid& grid, const glm::dvec3& p, const glm::dvec3& d, double probe) {
+  if (!freeAt(grid, p + d * probe)) return false;
+  int ox = 0, oy = 0;
+  const glm::dvec3 behind = p - d * 1e-4;
+  const bool own = grid.worldToCell({behind.x, behind.y}, ox, oy);
+  const double step = 0.25 * grid.resolution();
+  for (double t = step; t < probe; t += step) {
+    const glm::dvec3 q = p + d * t;
+    int x, y;
+    if (!grid.worldToCell({q.x, q.y}, x, y)) return false;
+    if (own && x == ox && y == oy) continue;
+    if (grid.state(x, y) == core::CellState::Occupied) return false;
+  }
+  return true;
+}
+
 double percentile(const std::vector<double>& sorted, double q) {
   if (sorted.empty()) return 0.0;
   const double pos = q * static_cast<double>(sorted.size() - 1);
@@ -259,7 +279,8 @@ core::Result<CoverageStats> evaluateCoverage(const core::Mesh& truth, const core
   };
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const glm::dvec3& p = samples[i];
-    if (truthGrid && !freeAt(*truthGrid, p + normals[i] * o.freeProbe) && !freeAt(*truthGrid, p - normals[i] * o.freeProbe)) {
+    if (truthGrid && !facesFreeSpace(*truthGrid, p, normals[i], o.freeProbe) &&
+        !facesFreeSpace(*truthGrid, p, -normals[i], o.freeProbe)) {
       ++s.hidden;
       continue;
     }

@@ -87,7 +87,7 @@ PointCloud latticeFaces(const std::vector<Face>& faces, float step) {
 
 // 5 cm grid over [-0.5, L+0.5] x [-0.5, W+0.5]: the room Free, the wall slab (0.2 m) Occupied, the
 // outside Unknown — what `bsvr building generate` writes.
-OccupancyGrid roomGrid() {
+OccupancyGrid roomGrid(double slabThickness = 0.2) {
   const double res = 0.05;
   OccupancyGrid g(static_cast<int>((L + 1) / res + 0.5), static_cast<int>((W + 1) / res + 0.5), res,
                   bsvr::core::Pose({1, 0, 0, 0}, {-0.5, -0.5, 0}));
@@ -95,7 +95,8 @@ OccupancyGrid roomGrid() {
     for (int x = 0; x < g.width(); ++x) {
       const glm::dvec2 c = g.cellCentre(x, y);
       const bool inside = c.x > 0 && c.x < L && c.y > 0 && c.y < W;
-      const bool slab = c.x > -0.2 && c.x < L + 0.2 && c.y > -0.2 && c.y < W + 0.2;
+      const double t = slabThickness;
+      const bool slab = c.x > -t && c.x < L + t && c.y > -t && c.y < W + t;
       g.setProbability(x, y, inside ? 0.05 : slab ? 0.95 : 0.5);
     }
   return g;
@@ -245,6 +246,20 @@ TEST(MapEval, FreeSpaceTestDropsTheOuterFaces) {
   EXPECT_GT(withGrid->share, 0.999);
   EXPECT_EQ(withGrid->samples + withGrid->hidden, noGrid->samples);
   EXPECT_NEAR(static_cast<double>(withGrid->hidden) / noGrid->samples, outerLen / (innerLen + outerLen), 0.01);
+
+  // Walls exactly as thick as the probe (0.1 m) with their inner faces on cell boundaries, as the
+  // sample office has them: the probe from an outer face lands on the inner face's cell boundary,
+  // and only the walk through the wall's cells keeps it hidden.
+  std::vector<Face> thin = roomFaces();
+  const std::vector<Face> thinOuter = outerWalls(0.1f);
+  thin.insert(thin.end(), thinOuter.begin(), thinOuter.end());
+  const OccupancyGrid thinGrid = roomGrid(0.1);
+  auto thinWalls = evaluateCoverage(meshOf(thin), inside, SurfaceKind::Wall, &thinGrid);
+  ASSERT_TRUE(thinWalls) << thinWalls.message();
+  EXPECT_GT(thinWalls->share, 0.999);
+  const double thinOuterLen = 2 * (L + W + 0.4);
+  EXPECT_NEAR(static_cast<double>(thinWalls->hidden) / (thinWalls->samples + thinWalls->hidden),
+              thinOuterLen / (innerLen + thinOuterLen), 0.01);
 }
 
 TEST(MapEval, LaserHeightAgreement) {

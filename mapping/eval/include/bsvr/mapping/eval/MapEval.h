@@ -15,7 +15,8 @@
 //    cloud point lies within coverageRadius (nanoflann k-d tree). Faces that no camera inside the
 //    building can see (the outer faces of the outer walls, the inside of wall slabs) would never be
 //    covered, so with a truth grid a sample only counts when the point freeProbe metres along its
-//    normal, or against it (the mesh's winding is not trusted), lies in a Free cell of the truth grid;
+//    normal, or against it (the mesh's winding is not trusted), lies in a Free cell of the truth grid
+//    with no Occupied cell on the way there (the sample's own cell excepted);
 //    coverage is then "of the surfaces that face the building's free space". Without a truth grid
 //    every sample counts.
 //  - laser-height agreement (the paper's Fig. 7 check, as MapBuilder's report does it): of the cloud
