@@ -349,7 +349,7 @@ core::Result<CaptureSummary> runCapture(core::RobotPlatform& robot, const Captur
   lo.filter.seed = o.seed;
   // Localised against the sharp matching map (same frame and extent rules as the written grid), or
   // the prior map as it is.
-  auto localizer = o.priorMap                         ? Localizer::create(*o.priorMap, lo)
+  auto localizer = o.priorMap                         ? Localizer::create(*o.priorMap, boundaryHitMeans(*o.priorMap), lo)
                    : o.slam.matchMapping.trackHitMeans ? Localizer::create(matchGrid(), matchMapper.hitMeans(), lo)
                                                        : Localizer::create(matchGrid(), lo);
   if (!localizer) return localizer.error();

@@ -15,6 +15,25 @@ core::Result<LikelihoodField> LikelihoodField::create(const core::OccupancyGrid&
   return build(grid, nullptr, options);
 }
 
+CellHitMeans boundaryHitMeans(const core::OccupancyGrid& grid) {
+  CellHitMeans means(static_cast<std::size_t>(grid.width()) * static_cast<std::size_t>(grid.height()), glm::vec3(0.0f));
+  const int dx[4] = {-1, 1, 0, 0}, dy[4] = {0, 0, -1, 1};
+  for (int y = 0; y < grid.height(); ++y)
+    for (int x = 0; x < grid.width(); ++x) {
+      if (grid.state(x, y) != core::CellState::Occupied) continue;
+      glm::vec2 sum(0.0f);
+      int n = 0;
+      for (int k = 0; k < 4; ++k) {
+        const int nx = x + dx[k], ny = y + dy[k];
+        if (!grid.contains(nx, ny) || grid.state(nx, ny) != core::CellState::Free) continue;
+        sum += glm::vec2(0.5f + 0.5f * static_cast<float>(dx[k]), 0.5f + 0.5f * static_cast<float>(dy[k]));
+        ++n;
+      }
+      if (n > 0) means[grid.index(x, y)] = glm::vec3(sum / static_cast<float>(n), static_cast<float>(n));
+    }
+  return means;
+}
+
 core::Result<LikelihoodField> LikelihoodField::create(const core::OccupancyGrid& grid, const CellHitMeans& hitMeans,
                                                       const LikelihoodFieldOptions& options) {
   const std::size_t cells = static_cast<std::size_t>(grid.width()) * grid.height();

@@ -88,6 +88,41 @@ TEST(Localizer, OfficeDriveReachesCentimetres) {
   EXPECT_GE(r.matchedShare, 0.9);
 }
 
+// A grid made without hits (the building's own grid, as `bsvr capture --grid` gets it): matching to
+// the walls' cell faces towards free space (boundaryHitMeans) instead of to cell centres removes the
+// half-cell pull into every wall.
+TEST(Localizer, OnAGivenGridWallFacesBeatCellCentres) {
+  const Drive& d = test::officeDrive();
+  const core::OccupancyGrid& grid = test::office().coarse;
+  const CellHitMeans faces = boundaryHitMeans(grid);
+  ASSERT_EQ(faces.size(), static_cast<std::size_t>(grid.width()) * grid.height());
+  // Every Occupied cell next to a Free one has a face; no other cell has one.
+  std::size_t withFace = 0;
+  for (int y = 0; y < grid.height(); ++y)
+    for (int x = 0; x < grid.width(); ++x) {
+      const glm::vec3 m = faces[grid.index(x, y)];
+      if (m.z > 0) {
+        ++withFace;
+        ASSERT_EQ(grid.state(x, y), core::CellState::Occupied);
+        ASSERT_TRUE(m.x >= 0 && m.x <= 1 && m.y >= 0 && m.y <= 1);
+        // On an edge, or (two faces or more) inside the cell.
+        if (m.z == 1) ASSERT_TRUE(m.x == 0 || m.x == 1 || m.y == 0 || m.y == 1) << m.x << "," << m.y;
+      }
+    }
+  EXPECT_GT(withFace, 100u);
+  const core::Pose start = d.truth[0] * core::Pose::fromXYYaw(0.04, -0.03, 2.0 * kDeg);
+  auto centres = Localizer::create(grid);
+  auto walls = Localizer::create(grid, faces);
+  ASSERT_TRUE(centres.ok() && walls.ok());
+  centres->initialize(start, diagonalCovariance(0.1, 0.1, 5.0 * kDeg));
+  walls->initialize(start, diagonalCovariance(0.1, 0.1, 5.0 * kDeg));
+  const RunStats a = run(*centres, d, 10), b = run(*walls, d, 10);
+  print("office, truth grid, cell centres", a, d);
+  print("office, truth grid, wall faces", b, d);
+  EXPECT_LT(b.rmsPos, 0.5 * a.rmsPos);  // measured 1.69 cm -> 0.40 cm
+  EXPECT_LE(b.rmsPos, 0.01);
+}
+
 TEST(Localizer, OfficeDriveOnTheMappedGrid) {
   // The capture session localises on the grid it mapped itself: build it from a first drive at exact
   // poses, then localise a second, differently noisy drive on it.

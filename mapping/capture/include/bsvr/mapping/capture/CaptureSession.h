@@ -105,7 +105,8 @@ struct CaptureOptions {
   double mapRefreshSeconds = 1.0;   // how often exploration rebuilds the matcher's field from the map
   // A map made before (e.g. a previous capture's grid.yaml, or a floor plan's grid): exploration is
   // skipped, the route is planned on it and the robot localises on it. initialPose is then in this
-  // map's frame. Its cells are matched at their centres (no sub-cell wall means are known).
+  // map's frame. The localiser matches to its walls' cell faces towards free space (boundaryHitMeans),
+  // not to cell centres: on the sample office's own grid that is 0.2-0.4 cm RMS instead of 1.3-1.7.
   std::optional<core::OccupancyGrid> priorMap;
   std::string software = "bsvr";    // written into recording.json
 };

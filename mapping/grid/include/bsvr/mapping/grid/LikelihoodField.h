@@ -43,6 +43,13 @@ struct LikelihoodFieldOptions {
 // cell's lower corner, z the number of hits (0: none), as GridMapper::hitMeans() keeps them.
 using CellHitMeans = std::vector<glm::vec3>;
 
+// Sub-cell walls of a grid that was not mapped from hits (a floor plan's or a building's grid, a
+// map made elsewhere): each Occupied cell's wall surface is taken on its edges towards Free
+// 4-neighbours — the mean of those edges' midpoints, with z the number of such edges — which is
+// where a wall lies when cells are Occupied because their centre is inside it. Matching to cell
+// centres instead pulls every endpoint half a cell into the wall.
+CellHitMeans boundaryHitMeans(const core::OccupancyGrid& grid);
+
 class LikelihoodField {
  public:
   // Fails when the grid is empty or has no Occupied cell (nothing to localise against).
