@@ -125,6 +125,14 @@ TEST(Cli, RouteOnAGridAndItsErrors) {
   EXPECT_EQ(badCaptureStart.code, 1) << badCaptureStart.output;
   EXPECT_NE(badCaptureStart.output.find("--start"), std::string::npos) << badCaptureStart.output;
   EXPECT_FALSE(fs::exists(dir / "rec"));
+  // A malformed or empty camera nod is refused before anything is written, naming the option.
+  for (const char* nod : {"0,45", "40,10,6", "0,45,0", "up"}) {
+    const CmdResult badNod = run("capture --building \"" + (dir / "truth").string() + "\" --out \"" +
+                                 (dir / "rec").string() + "\" --camera-nod " + nod);
+    EXPECT_EQ(badNod.code, 1) << nod << ": " << badNod.output;
+    EXPECT_NE(badNod.output.find("--camera-nod"), std::string::npos) << badNod.output;
+    EXPECT_FALSE(fs::exists(dir / "rec")) << nod;
+  }
   // A capture start inside a wall is refused before anything is written.
   const CmdResult wallStart = run("capture --building \"" + (dir / "truth").string() + "\" --out \"" +
                                   (dir / "rec").string() + "\" --start 0,0,0");
@@ -157,7 +165,7 @@ TEST(Cli, CaptureExploresTheBuildingAndRecordsATumSequence) {
   EXPECT_GE(seq->frames.size(), 30u);
   EXPECT_EQ(seq->groundTruth.size(), seq->frames.size());
   for (const char* f : {"calibration.json", "recording.json", "grid.yaml", "grid.pgm", "route.json", "route.png",
-                        "odometry.txt", "robot_groundtruth.txt", "scans.txt", "panoramas.txt"})
+                        "odometry.txt", "robot_groundtruth.txt", "scans.txt", "panoramas.txt", "camera_tilt.txt"})
     EXPECT_TRUE(fs::exists(rec / f)) << f;
   // The recording is refused a second time into the same folder.
   const CmdResult again = run("capture --building \"" + (dir / "truth").string() + "\" --out \"" + rec.string() + "\"");
