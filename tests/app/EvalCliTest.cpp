@@ -192,6 +192,27 @@ TEST(EvalCli, MapPrintsDistanceAndCoverageJson) {
   ASSERT_FALSE(k.is_discarded()) << cut.out;
   EXPECT_EQ(k["distance"]["outliers"].get<int>(), n);
   EXPECT_DOUBLE_EQ(k["options"]["max_distance"].get<double>(), 0.005);
+
+  // --uncovered writes the samples no point covers, as many as the JSON's counts say (the bundle's
+  // points stop short of the room's edges); a folder that does not exist is one clear error, no JSON.
+  const EvalCmd unc = runEvalMapCmd(q(dir / "map") + " --truth " + q(dir / "truth") + " --uncovered " +
+                                        q(dir / "missing.ply"), dir);
+  ASSERT_EQ(unc.code, 0) << unc.err;
+  const auto u = nlohmann::json::parse(unc.out, nullptr, false);
+  ASSERT_FALSE(u.is_discarded()) << unc.out;
+  const auto missingCount = [](const nlohmann::json& c) { return c["samples"].get<long>() - c["covered"].get<long>(); };
+  const long expected = missingCount(u["coverage"]["walls"]) + missingCount(u["coverage"]["floor"]);
+  std::printf("[ measured ] %ld uncovered samples\n", expected);
+  ASSERT_GT(expected, 0);
+  auto ply = bsvr::io::readPly(dir / "missing.ply");
+  ASSERT_TRUE(ply) << ply.message();
+  EXPECT_EQ(static_cast<long>(ply->size()), expected);
+  const EvalCmd bad = runEvalMapCmd(q(dir / "map") + " --truth " + q(dir / "truth") + " --uncovered " +
+                                        q(dir / "no-such-folder" / "missing.ply"), dir);
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_TRUE(bad.out.empty()) << bad.out;
+  EXPECT_NE(bad.err.find("no-such-folder"), std::string::npos) << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
 }
 
 TEST(EvalCli, MapWithoutCloudGivesOneMessage) {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <fmt/format.h>
 
 #include <chrono>
@@ -315,6 +317,25 @@ TEST(Recording, CaptureRecordingRoundTrip) {
     EXPECT_NE(bad.message().find("camera_tilt.txt: entry at t = 0.566667: tilt 'up' is not an angle"), std::string::npos)
         << bad.message();
     writeText(dir / "camera_tilt.txt", tilts);
+  }
+
+  // A tilt unit whose travel is inverted, or a field that is not a number, is named.
+  {
+    std::ifstream cin(dir / "calibration.json");
+    const std::string good((std::istreambuf_iterator<char>(cin)), std::istreambuf_iterator<char>());
+    nlohmann::json j = nlohmann::json::parse(good);
+    j["rgbd"]["tilt_unit"]["min_rad"] = 1.0;
+    writeText(dir / "calibration.json", j.dump(2));
+    auto inverted = readCalibrationJson(dir / "calibration.json");
+    ASSERT_FALSE(inverted.ok());
+    EXPECT_NE(inverted.message().find("rgbd.tilt_unit needs min_rad <= max_rad"), std::string::npos)
+        << inverted.message();
+    j["rgbd"]["tilt_unit"]["min_rad"] = "low";
+    writeText(dir / "calibration.json", j.dump(2));
+    auto text = readCalibrationJson(dir / "calibration.json");
+    ASSERT_FALSE(text.ok());
+    EXPECT_NE(text.message().find("rgbd.tilt_unit.min_rad"), std::string::npos) << text.message();
+    writeText(dir / "calibration.json", good);
   }
 
   // A broken field is named.
